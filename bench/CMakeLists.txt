@@ -1,0 +1,13 @@
+# Google Benchmark programs: every bench/bench_*.cpp is one executable.
+find_package(benchmark REQUIRED)
+file(GLOB PSVF_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${PSVF_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE psvf_core psvf_robot benchmark::benchmark psvf_warnings)
+  foreach(extra psvf_sim psvf_hal psvf_bus)
+    if(TARGET ${extra})
+      target_link_libraries(${name} PRIVATE ${extra})
+    endif()
+  endforeach()
+endforeach()

@@ -1,0 +1,3 @@
+# The core (fixture laws, generators, rotations) and the robot layer (KDL models and control).
+include(core.cmake)
+include(robot.cmake)

@@ -1,0 +1,1 @@
+# Control binaries: psvf-hal, psvf-wam-control, psvf-fixture.

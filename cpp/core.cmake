@@ -1,0 +1,19 @@
+# psvf::core — Eigen only, no I/O.
+add_library(psvf_core STATIC
+  src/positive_span_fixture.cpp
+  src/linear_fixture.cpp
+  src/cone_projection.cpp
+  src/fixture_generators.cpp
+  src/rotations.cpp
+)
+add_library(psvf::core ALIAS psvf_core)
+set_target_properties(psvf_core PROPERTIES EXPORT_NAME core OUTPUT_NAME psvf_core)
+target_include_directories(psvf_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(psvf_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
+if(PSVF_CHECK_MALLOC)
+  target_compile_definitions(psvf_core PUBLIC PSVF_CHECK_MALLOC)
+endif()
+install(TARGETS psvf_core EXPORT psvfTargets COMPONENT dev
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

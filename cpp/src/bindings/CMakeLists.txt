@@ -1,0 +1,10 @@
+# pybind11 module psvf._core, installed inside the Python package.
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+file(GLOB PSVF_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+pybind11_add_module(_core MODULE ${PSVF_BINDING_SOURCES})
+target_link_libraries(_core PRIVATE psvf_core psvf_robot psvf_warnings)
+if(TARGET psvf_sim)
+  target_link_libraries(_core PRIVATE psvf_sim)
+endif()
+install(TARGETS _core LIBRARY DESTINATION psvf COMPONENT python)

@@ -1,0 +1,1 @@
+#include "psvf/positive_span_fixture.hpp"

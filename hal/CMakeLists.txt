@@ -1,0 +1,1 @@
+# psvf::hal — device interfaces and backends.

@@ -1,0 +1,35 @@
+"""psvf — Positive-Span Virtual Fixtures for shared control of robot arms.
+
+The fixture laws and generators are importable from the top level; the larger
+subpackages (``robots``, ``sim``, ``scoring``, ``experiment``, ``grasp``,
+``runtime``) are imported on first use.
+"""
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+_SUBMODULES = {
+    "core", "fixtures", "rotations", "robots", "sim", "scoring", "stats",
+    "experiment", "subjects", "grasp", "runtime", "figures", "cli",
+}
+
+try:  # the fixture laws; absent only while the compiled core is being built
+    from .core import (  # noqa: F401
+        LinearFixture,
+        PositiveSpanFixture,
+        filter_command,
+        ortho_impedance,
+        pos_vectors,
+        project,
+    )
+    from . import fixtures  # noqa: F401
+except ImportError as _err:  # pragma: no cover - reported on first use instead
+    _core_import_error = _err
+
+
+def __getattr__(name: str):
+    if name in _SUBMODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module 'psvf' has no attribute {name!r}")

@@ -1,0 +1,1 @@
+"""psvf.experiment"""
