@@ -1,5 +1,6 @@
 # psvf::core — Eigen only, no I/O.
 add_library(psvf_core STATIC
+  src/status.cpp
   src/positive_span_fixture.cpp
   src/linear_fixture.cpp
   src/cone_projection.cpp

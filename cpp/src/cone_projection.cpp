@@ -1,1 +1,162 @@
-// Implemented by the core issue.
+// Exact projection onto the convex cone of the fixture vectors: Lawson–Hanson active-set NNLS.
+#include <cmath>
+#include <string>
+
+#include "check.hpp"
+#include "psvf/positive_span_fixture.hpp"
+
+namespace psvf {
+
+namespace {
+constexpr double kGradTol = 1e-12;   // stop when max_j g_j/‖d_j‖ ≤ kGradTol·‖φ‖
+constexpr double kRankTol = 1e-13;   // a passive column is dependent when ‖d'‖ ≤ kRankTol·‖d‖
+}  // namespace
+
+ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
+  if (n < 1) detail::fail("n: the command dimension must be >= 1, got " + std::to_string(n));
+  if (capacity < 0) detail::fail("capacity: must be >= 0, got " + std::to_string(capacity));
+  lambda_.setZero(capacity);
+  colnorm_.setZero(capacity);
+  z_.setZero(n);
+  x_.setZero(n);
+  qtb_.setZero(n);
+  q_.setZero(n, n);
+  r_.setZero(n, n);
+  residual_.setZero(n);
+  passive_.assign(static_cast<size_t>(n), -1);
+  in_passive_.assign(static_cast<size_t>(capacity), 0);
+}
+
+// Least squares on the passive columns by twice-iterated modified Gram–Schmidt QR:
+// z = argmin ‖A_P z − b‖. Returns false when the passive columns are (numerically) dependent.
+bool ConeProjector::solve_passive(const Eigen::Ref<const Eigen::MatrixXd>& a,
+                                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  const int k = num_passive_;
+  for (int i = 0; i < k; ++i) {
+    const int j = passive_[static_cast<size_t>(i)];
+    auto qi = q_.col(i);
+    qi = a.col(j);
+    for (int l = 0; l < i; ++l) r_(l, i) = 0.0;
+    for (int pass = 0; pass < 2; ++pass)
+      for (int l = 0; l < i; ++l) {
+        const double c = q_.col(l).dot(qi);
+        r_(l, i) += c;
+        qi.noalias() -= c * q_.col(l);
+      }
+    const double len = qi.norm();
+    if (!(len > kRankTol * colnorm_[j])) return false;
+    r_(i, i) = len;
+    qi /= len;
+  }
+  for (int i = 0; i < k; ++i) qtb_[i] = q_.col(i).dot(b);
+  for (int i = k - 1; i >= 0; --i) {
+    double s = qtb_[i];
+    for (int l = i + 1; l < k; ++l) s -= r_(i, l) * z_[l];
+    z_[i] = s / r_(i, i);
+  }
+  return true;
+}
+
+Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                              const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
+                              Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
+  iterations_ = 0;
+  num_passive_ = 0;
+  const bool shape_ok = phi.size() == n_ && delta_star.rows() == n_ && phi_delta.size() == n_;
+  phi_delta.setZero();
+  if (!shape_ok) return Status::kBadShape;
+  if (delta_star.cols() > capacity_) return Status::kOverCapacity;
+  if (!phi.allFinite() || !delta_star.allFinite()) return Status::kNonFinite;
+
+  const int m = static_cast<int>(delta_star.cols());
+  lambda_.head(m).setZero();
+  const double b_norm = phi.norm();
+  if (m == 0 || b_norm == 0.0) return Status::kOk;
+  for (int j = 0; j < m; ++j) {
+    colnorm_[j] = delta_star.col(j).norm();
+    in_passive_[j] = 0;
+  }
+  residual_ = phi;
+  const double grad_tol = kGradTol * b_norm;
+  const int max_iter = 3 * (n_ + m) + 30;
+
+  while (iterations_ < max_iter && num_passive_ < n_) {
+    // Most positive normalised gradient g_j/‖d_j‖ = d_j·r/‖d_j‖ among the zero coefficients.
+    int t = -1;
+    double best = grad_tol;
+    for (int j = 0; j < m; ++j) {
+      if (in_passive_[j] || colnorm_[j] == 0.0) continue;
+      const double g = delta_star.col(j).dot(residual_) / colnorm_[j];
+      if (g > best) {
+        best = g;
+        t = j;
+      }
+    }
+    if (t < 0) break;  // KKT satisfied
+
+    passive_[static_cast<size_t>(num_passive_)] = t;
+    in_passive_[t] = 1;
+    x_[num_passive_] = 0.0;
+    ++num_passive_;
+    bool converged = false;
+    bool first = true;
+    while (iterations_ < max_iter) {
+      ++iterations_;
+      if (!solve_passive(delta_star, phi)) {  // t is numerically in the span: optimal already
+        --num_passive_;
+        in_passive_[t] = 0;
+        converged = true;
+        break;
+      }
+      bool feasible = true;
+      for (int i = 0; i < num_passive_; ++i)
+        if (!(z_[i] > 0.0)) feasible = false;
+      if (feasible) {
+        x_.head(num_passive_) = z_.head(num_passive_);
+        break;
+      }
+      if (first && z_[num_passive_ - 1] <= 0.0) {
+        // The entering column cannot carry weight: its gradient was at the noise level.
+        --num_passive_;
+        in_passive_[t] = 0;
+        converged = true;
+        break;
+      }
+      first = false;
+      // Step from x toward z until the first coefficient hits zero, then drop the zeros.
+      double alpha = 1.0;
+      int hit = -1;
+      for (int i = 0; i < num_passive_; ++i)
+        if (z_[i] <= 0.0) {
+          const double a = x_[i] / (x_[i] - z_[i]);
+          if (a < alpha || hit < 0) {
+            alpha = a;
+            hit = i;
+          }
+        }
+      int w = 0;
+      for (int i = 0; i < num_passive_; ++i) {
+        const double xi = x_[i] + alpha * (z_[i] - x_[i]);
+        const int j = passive_[static_cast<size_t>(i)];
+        if (i == hit || xi <= 0.0) {
+          in_passive_[j] = 0;
+          continue;
+        }
+        passive_[static_cast<size_t>(w)] = j;
+        x_[w] = xi;
+        ++w;
+      }
+      num_passive_ = w;
+      if (w == 0) break;
+    }
+    residual_ = phi;
+    for (int i = 0; i < num_passive_; ++i)
+      residual_.noalias() -= x_[i] * delta_star.col(passive_[static_cast<size_t>(i)]);
+    if (converged) break;
+  }
+  for (int i = 0; i < num_passive_; ++i) lambda_[passive_[static_cast<size_t>(i)]] = x_[i];
+  phi_delta = phi - residual_;
+  return Status::kOk;
+}
+
+}  // namespace psvf

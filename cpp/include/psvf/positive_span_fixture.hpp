@@ -55,12 +55,14 @@ class GreedySelector {
   int n_;
   int capacity_;
   GreedyTolerances tol_;
-  Eigen::MatrixXd work_;        // n × capacity, deflated columns
-  Eigen::VectorXd norms0_;      // capacity, original column lengths
-  Eigen::RowVectorXd coeff_;    // capacity, e·d for each column
-  Eigen::VectorXd residual_;    // n
-  Eigen::VectorXd unit_;        // n
-  std::vector<char> active_;    // capacity
+  Eigen::MatrixXd basis_;       // n × n, orthonormal unit vectors Δ̂ of the picks so far
+  Eigen::VectorXd norms0_;      // capacity, squared original column lengths
+  Eigen::VectorXd sq_;          // capacity, squared lengths of the deflated columns
+  Eigen::VectorXd dot_;         // capacity, φ'·d' (residual · deflated column)
+  Eigen::VectorXd residual_;    // n, deflated command φ'
+  Eigen::VectorXd unit_;        // n, candidate deflated column
+  std::vector<char> active_;    // capacity, column still selectable
+  std::vector<char> verified_;  // capacity, sq_/dot_ recomputed explicitly in this pick
   std::vector<int> picked_;     // n
   int num_picked_ = 0;
 };
@@ -74,6 +76,8 @@ class ConeProjector {
   ConeProjector(int n, int capacity);
 
   /// Solves the NNLS. Never allocates, never throws.
+  /// Columns of zero length are ignored (λ = 0). The result satisfies the KKT conditions
+  /// λ ≥ 0, g = δ*ᵀ(φ − δ*λ) ≤ tol·‖d_j‖·‖φ‖ and λ_j g_j = 0 with tol = 1e-12.
   /// \param[in] phi         command φ (dim n)
   /// \param[in] delta_star  fixture vectors δ* (n × m, m ≤ capacity)
   /// \param[out] phi_delta  φ_Δ = δ*λ (dim n)
@@ -101,8 +105,10 @@ class ConeProjector {
   int iterations_ = 0;
   int num_passive_ = 0;
   Eigen::VectorXd lambda_;      // capacity
-  Eigen::VectorXd grad_;        // capacity
-  Eigen::VectorXd z_;           // n (passive LS solution)
+  Eigen::VectorXd colnorm_;     // capacity, column lengths
+  Eigen::VectorXd z_;           // n (passive least-squares solution)
+  Eigen::VectorXd x_;           // n (current passive coefficients)
+  Eigen::VectorXd qtb_;         // n
   Eigen::MatrixXd q_;           // n × n  (Gram–Schmidt basis of passive columns)
   Eigen::MatrixXd r_;           // n × n
   Eigen::VectorXd residual_;    // n
@@ -134,7 +140,7 @@ class PositiveSpanFixture {
                 const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
                 Eigen::Ref<Eigen::VectorXd> v) noexcept;
 
-  /// φ_Δ of the last successful filter() (dim n).
+  /// φ_Δ of the last filter() (dim n; zero after an error status).
   const Eigen::VectorXd& last_projection() const noexcept { return phi_delta_; }
 
   /// Sets c_τ (scalar or dim n, each in [0, 1]); throws std::invalid_argument.

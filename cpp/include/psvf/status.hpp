@@ -12,6 +12,7 @@ enum class Status : int {
   kNonFinite = 1,    ///< an input held NaN or infinity; output set to zero
   kBadShape = 2,     ///< an input had the wrong number of rows; output set to zero
   kOverCapacity = 3, ///< more fixture columns than the capacity given at construction
+  kRankDeficient = 4,///< a fixture matrix that must have full column rank does not (LinearFixture)
 };
 
 /// Human-readable name of a status ("ok", "non-finite input", ...).

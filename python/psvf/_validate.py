@@ -1,0 +1,99 @@
+"""Argument checks shared by the Python layer: each raises ValueError naming the argument."""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+
+def _shape(a: np.ndarray) -> str:
+    return str(tuple(a.shape))
+
+
+def as_float_array(x, name: str) -> np.ndarray:
+    if x is None:
+        raise ValueError(f"{name}: expected an array of numbers, got None")
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected an array of numbers, got {type(x).__name__}") from None
+    return a
+
+
+def finite(a: np.ndarray, name: str) -> np.ndarray:
+    if not np.all(np.isfinite(a)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(a))[0])
+        where = f"index {bad[0]}" if len(bad) == 1 else f"index {bad}"
+        raise ValueError(f"{name}: contains a non-finite value ({a[bad]}) at {where}")
+    return a
+
+
+def vector(x, name: str, n: int | None = None) -> np.ndarray:
+    """1-D finite float64 array, of length n when given."""
+    a = as_float_array(x, name)
+    if a.ndim != 1 or (n is not None and a.shape[0] != n):
+        want = f"({n},)" if n is not None else "(n,)"
+        raise ValueError(f"{name}: expected shape {want}, got {_shape(a)}")
+    return finite(a, name)
+
+
+def rows(x, name: str, cols: int, what: str) -> np.ndarray:
+    """(m, cols) finite float64 array."""
+    a = as_float_array(x, name)
+    if a.ndim != 2 or a.shape[1] != cols:
+        raise ValueError(f"{name}: expected shape (m, {cols}) of {what}, got {_shape(a)}")
+    return finite(a, name)
+
+
+def scalar(x, name: str, low: float | None = None, high: float | None = None,
+           low_open: bool = False) -> float:
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
+        if isinstance(x, np.ndarray) and x.ndim == 0:
+            x = x.item()
+        else:
+            raise ValueError(f"{name}: expected a number, got {type(x).__name__}")
+    v = float(x)
+    if not np.isfinite(v):
+        raise ValueError(f"{name}: expected a finite number, got {v}")
+    if low is not None and (v < low or (low_open and v == low)):
+        raise ValueError(f"{name}: expected a value {'>' if low_open else '>='} {low}, got {v}")
+    if high is not None and v > high:
+        raise ValueError(f"{name}: expected a value <= {high}, got {v}")
+    return v
+
+
+def c_tau(x, n: int, name: str = "c_tau"):
+    """A scalar or (n,) array with every entry in [0, 1]; returns float or ndarray."""
+    a = as_float_array(x, name)
+    if a.ndim == 0:
+        v = scalar(a, name)
+        if not 0.0 <= v <= 1.0:
+            raise ValueError(f"{name} = {v} is outside [0, 1]")
+        return v
+    if a.ndim != 1 or a.shape[0] != n:
+        raise ValueError(f"{name}: expected a scalar or shape ({n},), got {_shape(a)}")
+    finite(a, name)
+    out = (a < 0.0) | (a > 1.0)
+    if out.any():
+        i = int(np.argmax(out))
+        raise ValueError(f"{name}[{i}] = {a[i]} is outside [0, 1]")
+    return a
+
+
+def quaternion(x, name: str) -> np.ndarray:
+    """(4,) finite non-zero quaternion (x, y, z, w), returned normalised."""
+    a = vector(x, name, 4)
+    norm = float(np.linalg.norm(a))
+    if norm < 1e-12:
+        raise ValueError(f"{name}: the quaternion (x, y, z, w) must be non-zero, got {a.tolist()}")
+    return a / norm
+
+
+def quaternions(x, name: str) -> np.ndarray:
+    """(m, 4) finite non-zero quaternions (x, y, z, w), returned normalised."""
+    a = rows(x, name, 4, "quaternions (x, y, z, w)")
+    norms = np.linalg.norm(a, axis=1)
+    if a.shape[0] and norms.min() < 1e-12:
+        i = int(np.argmin(norms))
+        raise ValueError(f"{name}: the quaternion in row {i} is zero")
+    return a / norms[:, None] if a.shape[0] else a

@@ -1,0 +1,71 @@
+"""Rotations: rotation vectors (axis·angle, rad) and unit quaternions, scalar-last (x, y, z, w).
+
+Built on :class:`scipy.spatial.transform.Rotation`; agrees with the C++ functions in
+``psvf/rotations.hpp`` (bound as ``psvf._core.rotation_log`` etc.).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from . import _validate as _v
+
+__all__ = ["log", "exp", "orientation_error", "angle_between", "slerp", "random_at_angle"]
+
+
+def log(q) -> np.ndarray:
+    """Rotation vector (3,) in rad (angle in [0, π]) of the quaternion q (4,) (x, y, z, w)."""
+    return Rotation.from_quat(_v.quaternion(q, "q")).as_rotvec()
+
+
+def exp(r) -> np.ndarray:
+    """Unit quaternion (4,) (x, y, z, w) of the rotation vector r (3,) in rad."""
+    q = Rotation.from_rotvec(_v.vector(r, "r", 3)).as_quat()
+    return q if q[3] >= 0 else -q
+
+
+def orientation_error(q_target, q) -> np.ndarray:
+    """log(q_target ⊗ q⁻¹) (3,) rad, world frame: the rotation that turns q into q_target."""
+    rt = Rotation.from_quat(_v.quaternion(q_target, "q_target"))
+    rq = Rotation.from_quat(_v.quaternion(q, "q"))
+    return (rt * rq.inv()).as_rotvec()
+
+
+def angle_between(q1, q2) -> float:
+    """Total rotation angle (rad, in [0, π]) between two orientations (4,) (x, y, z, w)."""
+    a = Rotation.from_quat(_v.quaternion(q1, "q1"))
+    b = Rotation.from_quat(_v.quaternion(q2, "q2"))
+    return float((a * b.inv()).magnitude())
+
+
+def slerp(q0, q1, t) -> np.ndarray:
+    """Spherical linear interpolation from q0 (t = 0) to q1 (t = 1) along the shortest arc.
+
+    q0, q1 (4,) (x, y, z, w); t scalar in [0, 1] -> (4,), or t (k,) -> (k, 4).
+    """
+    a = _v.quaternion(q0, "q0")
+    b = _v.quaternion(q1, "q1")
+    tt = _v.as_float_array(t, "t")
+    _v.finite(tt, "t")
+    if tt.ndim > 1:
+        raise ValueError(f"t: expected a scalar or shape (k,), got {tt.shape}")
+    if np.any((tt < 0.0) | (tt > 1.0)):
+        raise ValueError(f"t: every value must lie in [0, 1], got {tt.tolist()}")
+    s = Slerp([0.0, 1.0], Rotation.from_quat(np.stack([a, b])))
+    out = s(np.atleast_1d(tt)).as_quat()
+    out *= np.where(out[:, 3:4] < 0.0, -1.0, 1.0)
+    return out[0] if tt.ndim == 0 else out
+
+
+def random_at_angle(q, angle: float, rng=None) -> np.ndarray:
+    """A random orientation (4,) exactly `angle` rad (in [0, π]) from q (4,), axis uniform.
+
+    rng: numpy Generator, an int seed, or None.
+    """
+    qq = _v.quaternion(q, "q")
+    a = _v.scalar(angle, "angle", low=0.0, high=np.pi)
+    gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    axis = gen.standard_normal(3)
+    axis /= np.linalg.norm(axis)
+    out = (Rotation.from_rotvec(a * axis) * Rotation.from_quat(qq)).as_quat()
+    return out if out[3] >= 0 else -out
