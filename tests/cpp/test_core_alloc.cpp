@@ -1,0 +1,213 @@
+// Proves that the per-tick calls of the core never touch the heap. This test binary replaces the
+// global operator new/delete with counting versions and also interposes the C allocator (malloc,
+// calloc, realloc, posix_memalign, aligned_alloc, memalign), because Eigen allocates with malloc,
+// not with operator new. Both counters are checked around each call.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include "psvf/fixture_generators.hpp"
+#include "psvf/linear_fixture.hpp"
+#include "psvf/positive_span_fixture.hpp"
+#include "psvf/rotations.hpp"
+
+// glibc's own entry points, used by the counting allocators below.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+}
+
+namespace {
+std::atomic<long> g_allocations{0};   // operator new
+std::atomic<long> g_mallocs{0};       // C allocator
+std::atomic<bool> g_counting{false};
+
+void* counted_alloc(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* counted_aligned(std::size_t size, std::align_val_t al) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  const auto a = static_cast<std::size_t>(al);
+  if (void* p = __libc_memalign(a, size == 0 ? a : size)) return p;
+  throw std::bad_alloc();
+}
+
+/// Counts heap allocations made while it is alive.
+class AllocationCounter {
+ public:
+  AllocationCounter() {
+    g_allocations = 0;
+    g_mallocs = 0;
+    g_counting = true;
+  }
+  ~AllocationCounter() { g_counting = false; }
+  long count() const { return g_allocations.load() + g_mallocs.load(); }
+  long news() const { return g_allocations.load(); }
+  long mallocs() const { return g_mallocs.load(); }
+};
+
+inline void count_malloc() {
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" {
+
+void* malloc(std::size_t size) {
+  count_malloc();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count_malloc();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  count_malloc();
+  return __libc_realloc(p, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  count_malloc();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  count_malloc();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  count_malloc();
+  void* p = __libc_memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}  // extern "C"
+
+void* operator new(std::size_t size) { return counted_alloc(size); }
+void* operator new[](std::size_t size) { return counted_alloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try { return counted_alloc(size); } catch (...) { return nullptr; }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try { return counted_alloc(size); } catch (...) { return nullptr; }
+}
+void* operator new(std::size_t size, std::align_val_t al) { return counted_aligned(size, al); }
+void* operator new[](std::size_t size, std::align_val_t al) { return counted_aligned(size, al); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace {
+
+volatile double g_sink = 0.0;
+
+TEST(CoreAlloc, CounterSeesAllocations) {
+  // The counters must work, or the zero counts below would prove nothing: an Eigen vector
+  // (malloc) and a std::vector (operator new) are both seen.
+  long news = 0, mallocs = 0;
+  {
+    AllocationCounter c;
+    Eigen::VectorXd v = Eigen::VectorXd::Constant(100 + static_cast<int>(g_sink), 1.0);
+    std::vector<double> w(100 + static_cast<size_t>(g_sink), 2.0);
+    g_sink = g_sink + v.sum() + w[7];
+    news = c.news();
+    mallocs = c.mallocs();
+  }
+  EXPECT_GE(news, 1);
+  EXPECT_GE(mallocs, 1);  // Eigen::VectorXd allocates with malloc
+}
+
+class FilterAllocation : public ::testing::TestWithParam<psvf::Method> {};
+
+TEST_P(FilterAllocation, FilterNeverAllocates) {
+  const int n = 6, capacity = 1000;
+  std::mt19937 gen(7);
+  std::normal_distribution<double> nd;
+  psvf::PositiveSpanFixture fixture(n, 0.3, GetParam(), capacity);
+  Eigen::MatrixXd big(n, capacity);
+  for (int j = 0; j < capacity; ++j)
+    for (int i = 0; i < n; ++i) big(i, j) = nd(gen);
+  Eigen::MatrixXd translational = Eigen::MatrixXd::Zero(n, 8);
+  translational.topRows(3) = big.topLeftCorner(3, 8);
+  Eigen::VectorXd phi(n), v(n), bad_phi(n), short_v(n - 1);
+  bad_phi.setConstant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::MatrixXd wrong_rows(n - 1, 8), over(n, capacity + 1);
+  wrong_rows.setOnes();
+  over.setOnes();
+
+  long count = 0;
+  int ok = 0;
+  {
+    AllocationCounter c;
+    for (int trial = 0; trial < 50; ++trial) {
+      for (int i = 0; i < n; ++i) phi[i] = std::sin(1.3 * trial + i);
+      for (int m : {0, 1, 3, 8, 64, 1000})
+        ok += fixture.filter(phi, big.leftCols(m), v) == psvf::Status::kOk;
+      ok += fixture.filter(phi, translational, v) == psvf::Status::kOk;
+      ok += fixture.filter(bad_phi, big.leftCols(8), v) == psvf::Status::kNonFinite;
+      ok += fixture.filter(phi, wrong_rows, v) == psvf::Status::kBadShape;
+      ok += fixture.filter(phi, over, v) == psvf::Status::kOverCapacity;
+      ok += fixture.filter(phi, big.leftCols(8), short_v) == psvf::Status::kBadShape;
+      fixture.greedy().select(phi, big.leftCols(64), v);
+      fixture.cone().project(phi, big.leftCols(64), v);
+    }
+    count = c.count();
+  }
+  EXPECT_EQ(count, 0);
+  EXPECT_EQ(ok, 50 * 11);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothMethods, FilterAllocation,
+                         ::testing::Values(psvf::Method::kGreedy, psvf::Method::kCone),
+                         [](const auto& info) { return std::string(psvf::to_string(info.param)); });
+
+TEST(CoreAlloc, LinearFixtureGeneratorsAndRotationsNeverAllocate) {
+  Eigen::MatrixXd delta(6, 2);
+  delta.setRandom();
+  psvf::LinearFixture lf(delta, 0.2, 0.5);
+  Eigen::MatrixXd delta2(6, 2);
+  delta2.setRandom();
+  Eigen::VectorXd f = Eigen::VectorXd::Ones(6), v(6);
+  Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 50);
+  Eigen::Matrix4Xd quats = Eigen::Matrix4Xd::Random(4, 50);
+  Eigen::MatrixXd out(6, 64);
+  psvf::fixtures::ProximalSelector sel(50);
+  Eigen::Matrix3Xd path(3, 4);
+  path << 0, 1, 1, 2, 0, 0, 1, 1, 0, 0, 0, 0;
+  psvf::fixtures::PathFollower follower(path, 0.2, 3, 2);
+  Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  const Eigen::Vector3d p(0.2, 0.1, 0.0);
+  long count = 0;
+  double sink = 0.0;
+  {
+    AllocationCounter c;
+    for (int t = 0; t < 20; ++t) {
+      lf.filter(f, v);
+      lf.set_delta(t % 2 ? delta : delta2);
+      psvf::fixtures::toward_points(points, p, out.leftCols(50));
+      psvf::fixtures::toward_orientations(quats, q, out.leftCols(50));
+      psvf::fixtures::toward_poses(points, quats, p, q, 0.3, out.leftCols(50));
+      sink += sel.select(points, p);
+      follower.generate(p, out.leftCols(follower.columns()));
+      sink += psvf::rotation_log(q).norm() + psvf::rotation_angle(q, q);
+      sink += psvf::integrate_world(q, p, 0.01).w();
+    }
+    count = c.count();
+  }
+  EXPECT_EQ(count, 0);
+  EXPECT_GT(sink, 0.0);
+}
+
+}  // namespace

@@ -1,0 +1,124 @@
+// Rotations and fixture-set generators.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "psvf/fixture_generators.hpp"
+#include "psvf/rotations.hpp"
+
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+Quaterniond random_quat(std::mt19937& gen) {
+  std::normal_distribution<double> nd;
+  Quaterniond q(nd(gen), nd(gen), nd(gen), nd(gen));
+  return q.normalized();
+}
+
+TEST(Rotations, LogExpRoundTripAndAngleRange) {
+  std::mt19937 gen(11);
+  for (int t = 0; t < 1000; ++t) {
+    const Quaterniond q = random_quat(gen);
+    const Vector3d r = psvf::rotation_log(q);
+    EXPECT_LE(r.norm(), M_PI + 1e-12);
+    const Quaterniond back = psvf::rotation_exp(r);
+    EXPECT_NEAR(std::abs(back.dot(q)), 1.0, 1e-12);  // same rotation (q ~ −q)
+    // agrees with Eigen's angle-axis
+    const Eigen::AngleAxisd aa(q);
+    const double angle = aa.angle() > M_PI ? 2 * M_PI - aa.angle() : aa.angle();
+    EXPECT_NEAR(r.norm(), angle, 1e-9);
+  }
+  // small angles: first-order accurate, exact zero
+  EXPECT_EQ(psvf::rotation_log(Quaterniond::Identity()).norm(), 0.0);
+  const Vector3d tiny(1e-10, -2e-10, 3e-10);
+  EXPECT_LT((psvf::rotation_log(psvf::rotation_exp(tiny)) - tiny).norm(), 1e-22);
+  // q and −q give the same rotation vector
+  const Quaterniond q(Eigen::AngleAxisd(2.5, Vector3d(1, 2, 3).normalized()));
+  Quaterniond neg;
+  neg.coeffs() = -q.coeffs();
+  EXPECT_LT((psvf::rotation_log(q) - psvf::rotation_log(neg)).norm(), 1e-12);
+  EXPECT_LT((psvf::rotation_log(q) - 2.5 * Vector3d(1, 2, 3).normalized()).norm(), 1e-12);
+}
+
+TEST(Rotations, OrientationErrorIsWorldFrameAndIntegratesBack) {
+  std::mt19937 gen(12);
+  for (int t = 0; t < 200; ++t) {
+    const Quaterniond q = random_quat(gen), target = random_quat(gen);
+    const Vector3d e = psvf::orientation_error(target, q);
+    // rotating q by e in the world frame reaches the target
+    const Quaterniond reached = psvf::integrate_world(q, e, 1.0);
+    EXPECT_LT(psvf::rotation_angle(reached, target), 1e-9);
+    EXPECT_NEAR(psvf::rotation_angle(target, q), e.norm(), 1e-9);
+  }
+  // closed form: target = 90° about z from identity
+  const Quaterniond rz(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ()));
+  EXPECT_LT((psvf::orientation_error(rz, Quaterniond::Identity()) - Vector3d(0, 0, M_PI / 2)).norm(), 1e-12);
+}
+
+TEST(Generators, TowardPointsOrientationsPoses) {
+  Eigen::Matrix3Xd pts(3, 2);
+  pts << 1, 0, 2, 1, 3, 0;
+  const Vector3d p(0.5, 0.5, 0.5);
+  Eigen::MatrixXd out(6, 2);
+  ASSERT_EQ(psvf::fixtures::toward_points(pts, p, out), psvf::Status::kOk);
+  EXPECT_LT((out.col(0) - (Eigen::Matrix<double, 6, 1>() << 0.5, 1.5, 2.5, 0, 0, 0).finished()).norm(), 1e-15);
+  Eigen::Matrix4Xd quats(4, 2);
+  const Quaterniond rz(Eigen::AngleAxisd(0.4, Vector3d::UnitZ()));
+  const Quaterniond rx(Eigen::AngleAxisd(-0.7, Vector3d::UnitX()));
+  quats.col(0) = rz.coeffs();  // x y z w
+  quats.col(1) = rx.coeffs();
+  ASSERT_EQ(psvf::fixtures::toward_orientations(quats, Quaterniond::Identity(), out), psvf::Status::kOk);
+  EXPECT_LT((out.col(0).tail<3>() - Vector3d(0, 0, 0.4)).norm(), 1e-12);
+  EXPECT_LT((out.col(1).tail<3>() - Vector3d(-0.7, 0, 0)).norm(), 1e-12);
+  EXPECT_EQ(out.topRows<3>().norm(), 0.0);
+  ASSERT_EQ(psvf::fixtures::toward_poses(pts, quats, p, rz, 0.25, out), psvf::Status::kOk);
+  EXPECT_LT((out.col(0).head<3>() - Vector3d(0.5, 1.5, 2.5)).norm(), 1e-15);
+  EXPECT_LT(out.col(0).tail<3>().norm(), 1e-12);  // already at the target orientation
+  EXPECT_LT((out.col(1).tail<3>() - 0.25 * psvf::orientation_error(rx, rz)).norm(), 1e-12);
+  Eigen::MatrixXd wrong(6, 3);
+  EXPECT_EQ(psvf::fixtures::toward_points(pts, p, wrong), psvf::Status::kBadShape);
+}
+
+TEST(Generators, ProximalSubsetCountsAndOrder) {
+  // points on the x axis at 0.10, 0.20, ..., 1.00 m; from the origin d = 10 cm -> ⌊10/3⌋ = 3
+  Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Zero(3, 10);
+  for (int j = 0; j < 10; ++j) pts(0, 9 - j) = 0.1 * (j + 1);
+  psvf::fixtures::ProximalSelector sel(10);
+  ASSERT_EQ(sel.select(pts, Vector3d::Zero()), 3);
+  EXPECT_EQ(sel.indices(), (std::vector<int>{9, 8, 7}));
+  // right next to a target: at least one
+  ASSERT_EQ(sel.select(pts, Vector3d(0.99, 0, 0)), 1);
+  EXPECT_EQ(sel.indices()[0], 0);
+  // far away: capped at m
+  ASSERT_EQ(sel.select(pts, Vector3d(-5, 0, 0)), 10);
+  // units: the same geometry in cm
+  ASSERT_EQ(sel.select(pts * 100.0, Vector3d::Zero(), 1.0), 3);
+  EXPECT_EQ(sel.select(Eigen::Matrix3Xd::Zero(3, 11), Vector3d::Zero()), 0);  // over capacity
+}
+
+TEST(Generators, PathFollowerNearestAheadBehind) {
+  Eigen::Matrix3Xd path(3, 3);  // L-shaped: (0,0,0) -> (1,0,0) -> (1,1,0)
+  path << 0, 1, 1, 0, 0, 1, 0, 0, 0;
+  psvf::fixtures::PathFollower f(path, 0.25, 2, 1);
+  EXPECT_DOUBLE_EQ(f.length(), 2.0);
+  EXPECT_EQ(f.columns(), 4);
+  Eigen::MatrixXd out(6, 4);
+  const Vector3d p(0.9, -0.2, 0.1);
+  ASSERT_EQ(f.generate(p, out), psvf::Status::kOk);
+  // nearest point (0.9, 0, 0), ahead 1.15 -> (1, 0.15, 0), 1.4 -> (1, 0.4, 0), behind 0.65
+  EXPECT_LT((out.col(0).head<3>() - (Vector3d(0.9, 0, 0) - p)).norm(), 1e-12);
+  EXPECT_LT((out.col(1).head<3>() - (Vector3d(1, 0.15, 0) - p)).norm(), 1e-12);
+  EXPECT_LT((out.col(2).head<3>() - (Vector3d(1, 0.4, 0) - p)).norm(), 1e-12);
+  EXPECT_LT((out.col(3).head<3>() - (Vector3d(0.65, 0, 0) - p)).norm(), 1e-12);
+  EXPECT_EQ(out.bottomRows<3>().norm(), 0.0);
+  // beyond the end: clamped to the last vertex
+  ASSERT_EQ(f.generate(Vector3d(1, 3, 0), out), psvf::Status::kOk);
+  EXPECT_LT((out.col(1).head<3>() - Vector3d(0, -2, 0)).norm(), 1e-12);
+  EXPECT_THROW(psvf::fixtures::PathFollower(path, 0.0), std::invalid_argument);
+  EXPECT_THROW(psvf::fixtures::PathFollower(path, 0.1, -1), std::invalid_argument);
+}
+
+}  // namespace
