@@ -70,7 +70,8 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
   const double proj_tol = tol_.projection * phi_norm;
   const double res_tol = tol_.residual * phi_norm;
   constexpr double kFragile = 1e-6;  // recompute when ‖d'‖² < kFragile·‖d‖²
-  constexpr double kTie = 1e-12;      // relative difference of projections treated as a tie
+  constexpr double kTie = 1e-9;       // relative difference of projections treated as a tie
+  constexpr double kNear = 1e-6;      // runner-ups this close are recomputed exactly
 
   for (int j = 0; j < m; ++j) {
     const auto d = delta_star.col(j);
@@ -82,12 +83,33 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
     verified_[j] = 0;
   }
 
+  // Explicit deflated column j (twice-iterated Gram–Schmidt against the k picks) into unit_;
+  // returns its squared length.
+  const auto deflate = [&](int j, int k) {
+    unit_ = delta_star.col(j);
+    for (int pass = 0; pass < 2; ++pass)
+      for (int l = 0; l < k; ++l) unit_.noalias() -= basis_.col(l).dot(unit_) * basis_.col(l);
+    return unit_.squaredNorm();
+  };
+  // Replaces the running values of column j by exact ones; false if it is (nearly) in the span.
+  const auto verify = [&](int j, int k) {
+    const double s_exact = deflate(j, k);
+    verified_[j] = 1;
+    if (s_exact <= rel2 * norms0_[j]) {
+      active_[j] = 0;
+      return false;
+    }
+    sq_[j] = s_exact;
+    dot_[j] = residual_.dot(unit_);
+    return true;
+  };
+
   for (int k = 0; k < n_; ++k) {
     int best = -1;
-    double best_len = 0.0;
     for (;;) {
       best = -1;
-      double bp = 0.0, bs = 1.0;
+      int second = -1;
+      double bp = 0.0, bs = 1.0, sp = 0.0, ss = 1.0;
       for (int j = 0; j < m; ++j) {
         if (!active_[j]) continue;
         const double s = sq_[j];
@@ -100,32 +122,48 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
         // p/√s > bp/√bs (1 + kTie) without square roots (p, bp > 0): near-ties keep the
         // lower index, so duplicated or positively scaled columns resolve deterministically.
         if (best < 0 || p * p * bs > bp * bp * s * (1.0 + 2.0 * kTie)) {
+          second = best;
+          sp = bp;
+          ss = bs;
           best = j;
           bp = p;
           bs = s;
+        } else if (second < 0 || p * p * ss > sp * sp * s) {
+          second = j;
+          sp = p;
+          ss = s;
         }
       }
       if (best < 0) break;
-      // Explicit deflated column (twice-iterated Gram–Schmidt against the picks).
-      unit_ = delta_star.col(best);
-      for (int pass = 0; pass < 2; ++pass)
-        for (int l = 0; l < k; ++l) unit_.noalias() -= basis_.col(l).dot(unit_) * basis_.col(l);
-      const double s_exact = unit_.squaredNorm();
-      if (s_exact <= rel2 * norms0_[best]) {
-        active_[best] = 0;
-        continue;
+      const double best_val = bp / std::sqrt(bs);
+      const bool near_tie = second >= 0 && sp / std::sqrt(ss) >= best_val * (1.0 - kNear);
+      if (!near_tie) {
+        if (!verified_[best] && bs < kFragile * norms0_[best]) {
+          verify(best, k);  // running values may have lost digits: search again with exact ones
+          continue;
+        }
+        break;
       }
-      if (!verified_[best] && bs < kFragile * norms0_[best]) {
-        sq_[best] = s_exact;
-        dot_[best] = residual_.dot(unit_);
-        verified_[best] = 1;
-        continue;  // search again with the exact values
+      // Several columns within kNear of the best: make their values exact, then search again.
+      bool changed = false;
+      for (int j = 0; j < m; ++j) {
+        if (!active_[j] || verified_[j] || !(dot_[j] > 0.0)) continue;
+        if (dot_[j] / std::sqrt(sq_[j]) >= best_val * (1.0 - kNear)) {
+          verify(j, k);
+          changed = true;
+        }
       }
-      best_len = std::sqrt(s_exact);
-      if (residual_.dot(unit_) / best_len <= proj_tol) best = -1;  // largest projection ≤ 0: stop
-      break;
+      if (!changed) break;
     }
     if (best < 0) break;
+    const double s_exact = deflate(best, k);
+    if (s_exact <= rel2 * norms0_[best]) {  // only reachable through rounding: drop and retry
+      active_[best] = 0;
+      --k;
+      continue;
+    }
+    const double best_len = std::sqrt(s_exact);
+    if (residual_.dot(unit_) / best_len <= proj_tol) break;  // largest projection ≤ 0: stop
 
     unit_ /= best_len;
     basis_.col(k) = unit_;

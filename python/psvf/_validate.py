@@ -54,7 +54,7 @@ def scalar(x, name: str, low: float | None = None, high: float | None = None,
             raise ValueError(f"{name}: expected a number, got {type(x).__name__}")
     v = float(x)
     if not np.isfinite(v):
-        raise ValueError(f"{name}: expected a finite number, got {v}")
+        raise ValueError(f"{name}: expected a finite number, got a non-finite value ({v})")
     if low is not None and (v < low or (low_open and v == low)):
         raise ValueError(f"{name}: expected a value {'>' if low_open else '>='} {low}, got {v}")
     if high is not None and v > high:

@@ -153,6 +153,16 @@ void check_status(Status st, const char* context) {
   fail(std::string(context) + ": " + to_string(st));
 }
 
+/// (m, 4) quaternion rows (x, y, z, w), none of them zero.
+CArray quat_rows_arg(py::handle h, const char* name) {
+  CArray a = rows_arg(h, name, 4, "quaternions (x, y, z, w)");
+  const double* p = a.data();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    if (!(Eigen::Map<const Eigen::Vector4d>(p + 4 * i).norm() > 1e-12))
+      fail(std::string(name) + ": the quaternion in row " + std::to_string(i) + " is zero");
+  return a;
+}
+
 Eigen::Quaterniond quat_arg(py::handle h, const char* name) {
   CArray a = vector_arg(h, name, 4);
   const double* p = a.data();
@@ -423,7 +433,7 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
         return out;
       }, py::arg("points"), py::arg("p"));
   m.def("toward_orientations", [](py::handle quats, py::handle q) {
-        CArray qs = rows_arg(quats, "quats", 4, "quaternions (x, y, z, w)");
+        CArray qs = quat_rows_arg(quats, "quats");
         const Index mm = qs.shape(0);
         auto out = mat6_out(mm);
         Eigen::Map<Eigen::MatrixXd> o(out.mutable_data(), 6, mm);
@@ -433,7 +443,7 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
       }, py::arg("quats"), py::arg("q"));
   m.def("toward_poses", [](py::handle points, py::handle quats, py::handle p, py::handle q, double rot_scale) {
         CArray pts = rows_arg(points, "points", 3, "positions");
-        CArray qs = rows_arg(quats, "quats", 4, "quaternions (x, y, z, w)");
+        CArray qs = quat_rows_arg(quats, "quats");
         if (pts.shape(0) != qs.shape(0))
           fail("quats: expected one quaternion per point (" + std::to_string(pts.shape(0)) + "), got " + shape_str(qs));
         if (!std::isfinite(rot_scale) || rot_scale < 0.0)
