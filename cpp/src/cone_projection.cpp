@@ -1,4 +1,5 @@
 // Exact projection onto the convex cone of the fixture vectors: Lawson–Hanson active-set NNLS.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -17,6 +18,8 @@ ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
   if (capacity < 0) detail::fail("capacity: must be >= 0, got " + std::to_string(capacity));
   lambda_.setZero(capacity);
   colnorm_.setZero(capacity);
+  scale_.setZero(capacity);
+  grad_.setZero(capacity);
   z_.setZero(n);
   x_.setZero(n);
   qtb_.setZero(n);
@@ -66,36 +69,36 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   phi_delta.setZero();
   if (!shape_ok) return Status::kBadShape;
   if (delta_star.cols() > capacity_) return Status::kOverCapacity;
-  if (!phi.allFinite() || !delta_star.allFinite()) return Status::kNonFinite;
+  if (!phi.allFinite()) return Status::kNonFinite;
 
   const int m = static_cast<int>(delta_star.cols());
   lambda_.head(m).setZero();
+  if (m == 0) return Status::kOk;
+  auto colnorm = colnorm_.head(m);
+  auto scale = scale_.head(m);
+  auto grad = grad_.head(m);
+  colnorm.noalias() = delta_star.colwise().norm().transpose();
+  if (!std::isfinite(colnorm.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
   const double b_norm = phi.norm();
-  if (m == 0 || b_norm == 0.0) return Status::kOk;
-  for (int j = 0; j < m; ++j) {
-    colnorm_[j] = delta_star.col(j).norm();
-    in_passive_[j] = 0;
-  }
+  if (b_norm == 0.0) return Status::kOk;
+  // 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.
+  scale = (colnorm.array() > 0.0).select(colnorm.array().inverse(), 0.0);
+  std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
   residual_ = phi;
   const double grad_tol = kGradTol * b_norm;
   const int max_iter = 3 * (n_ + m) + 30;
 
   while (iterations_ < max_iter && num_passive_ < n_) {
     // Most positive normalised gradient g_j/‖d_j‖ = d_j·r/‖d_j‖ among the zero coefficients.
-    int t = -1;
-    double best = grad_tol;
-    for (int j = 0; j < m; ++j) {
-      if (in_passive_[j] || colnorm_[j] == 0.0) continue;
-      const double g = delta_star.col(j).dot(residual_) / colnorm_[j];
-      if (g > best) {
-        best = g;
-        t = j;
-      }
-    }
-    if (t < 0) break;  // KKT satisfied
+    grad.noalias() = delta_star.transpose() * residual_;
+    Eigen::Index top = 0;
+    const double best = grad.cwiseProduct(scale).maxCoeff(&top);
+    if (!(best > grad_tol)) break;  // KKT satisfied
+    const int t = static_cast<int>(top);
 
     passive_[static_cast<size_t>(num_passive_)] = t;
     in_passive_[t] = 1;
+    scale[t] = 0.0;
     x_[num_passive_] = 0.0;
     ++num_passive_;
     bool converged = false;
@@ -105,6 +108,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
       if (!solve_passive(delta_star, phi)) {  // t is numerically in the span: optimal already
         --num_passive_;
         in_passive_[t] = 0;
+        scale[t] = 1.0 / colnorm[t];
         converged = true;
         break;
       }
@@ -119,6 +123,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
         // The entering column cannot carry weight: its gradient was at the noise level.
         --num_passive_;
         in_passive_[t] = 0;
+        scale[t] = 1.0 / colnorm[t];
         converged = true;
         break;
       }
@@ -140,6 +145,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
         const int j = passive_[static_cast<size_t>(i)];
         if (i == hit || xi <= 0.0) {
           in_passive_[j] = 0;
+          scale[j] = 1.0 / colnorm[j];
           continue;
         }
         passive_[static_cast<size_t>(w)] = j;

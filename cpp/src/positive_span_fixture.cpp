@@ -1,6 +1,8 @@
 #include "psvf/positive_span_fixture.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "check.hpp"
@@ -14,8 +16,43 @@ Status screen(int n, int capacity, const Eigen::Ref<const Eigen::VectorXd>& phi,
               const Eigen::Ref<const Eigen::MatrixXd>& delta_star, Eigen::Index out_size) noexcept {
   if (phi.size() != n || delta_star.rows() != n || out_size != n) return Status::kBadShape;
   if (delta_star.cols() > capacity) return Status::kOverCapacity;
-  if (!phi.allFinite() || !delta_star.allFinite()) return Status::kNonFinite;
-  return Status::kOk;
+  if (!phi.allFinite()) return Status::kNonFinite;
+  return Status::kOk;  // δ* is checked through its column lengths by the caller
+}
+
+/// key_j = p_j²/s_j where p_j > 0 and s_j > rel2·s0_j, else −1; returns max_j key_j.
+/// Written with Eigen's packet primitives so that the division and the selection vectorise
+/// (Eigen 3.4 does not vectorise Array::select).
+template <typename V, typename K>
+double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, K& key) noexcept {
+  using namespace Eigen::internal;
+  using Packet = packet_traits<double>::type;
+  constexpr Eigen::Index kSize = packet_traits<double>::size;
+  const Eigen::Index m = dot.size();
+  const double* p = dot.data();
+  const double* s = sq.data();
+  const double* z = s0.data();
+  double* out = key.data();
+  Eigen::Index j = 0;
+  double result = -1.0;
+  if (m >= kSize) {
+    const Packet zero = pset1<Packet>(0.0), minus_one = pset1<Packet>(-1.0), r = pset1<Packet>(rel2);
+    Packet best = minus_one;
+    for (; j + kSize <= m; j += kSize) {
+      const Packet pp = ploadu<Packet>(p + j), ss = ploadu<Packet>(s + j), zz = ploadu<Packet>(z + j);
+      const Packet ok = pand(pcmp_lt(zero, pp), pcmp_lt(pmul(r, zz), ss));
+      const Packet k = pselect(ok, pdiv(pmul(pp, pp), ss), minus_one);
+      pstoreu(out + j, k);
+      best = pmax(best, k);
+    }
+    result = predux_max(best);
+  }
+  for (; j < m; ++j) {
+    const double k = (p[j] > 0.0 && s[j] > rel2 * z[j]) ? p[j] * p[j] / s[j] : -1.0;
+    out[j] = k;
+    result = std::max(result, k);
+  }
+  return result;
 }
 
 void require_sizes(int n, int capacity) {
@@ -47,7 +84,8 @@ GreedySelector::GreedySelector(int n, int capacity, GreedyTolerances tol)
   dot_.setZero(capacity);
   residual_.setZero(n);
   unit_.setZero(n);
-  active_.assign(static_cast<size_t>(capacity), 0);
+  coeff_.setZero(capacity);
+  key_.setZero(capacity);
   verified_.assign(static_cast<size_t>(capacity), 0);
   picked_.assign(static_cast<size_t>(n), -1);
 }
@@ -63,25 +101,28 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
   const int m = static_cast<int>(delta_star.cols());
   residual_ = phi;
   const double phi_norm = phi.norm();
-  if (m == 0 || phi_norm == 0.0) return Status::kOk;
+  if (m == 0) return Status::kOk;
+  auto s0 = norms0_.head(m);
+  s0.noalias() = delta_star.colwise().squaredNorm().transpose();
+  if (!std::isfinite(s0.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
+  if (phi_norm == 0.0) return Status::kOk;
 
   const double rel2 = tol_.relative_column * tol_.relative_column;
   const double zero2 = tol_.zero_length * tol_.zero_length;
   const double proj_tol = tol_.projection * phi_norm;
   const double res_tol = tol_.residual * phi_norm;
   constexpr double kFragile = 1e-6;  // recompute when ‖d'‖² < kFragile·‖d‖²
-  constexpr double kTie = 1e-9;       // relative difference of projections treated as a tie
-  constexpr double kNear = 1e-6;      // runner-ups this close are recomputed exactly
+  constexpr double kTie = 1e-6;       // relative difference of projections treated as a tie
+  constexpr double kDropped = -std::numeric_limits<double>::infinity();
 
-  for (int j = 0; j < m; ++j) {
-    const auto d = delta_star.col(j);
-    const double s0 = d.squaredNorm();
-    norms0_[j] = s0;
-    sq_[j] = s0;
-    dot_[j] = phi.dot(d);
-    active_[j] = s0 > zero2 ? 1 : 0;
-    verified_[j] = 0;
-  }
+  auto sq = sq_.head(m);
+  auto dot = dot_.head(m);
+  auto coeff = coeff_.head(m);
+  sq = s0;
+  dot.noalias() = delta_star.transpose() * phi;
+  for (int j = 0; j < m; ++j)
+    if (!(s0[j] > zero2)) dot[j] = kDropped;  // zero-length column: never selectable
+  std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
 
   // Explicit deflated column j (twice-iterated Gram–Schmidt against the k picks) into unit_;
   // returns its squared length.
@@ -91,74 +132,47 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
       for (int l = 0; l < k; ++l) unit_.noalias() -= basis_.col(l).dot(unit_) * basis_.col(l);
     return unit_.squaredNorm();
   };
-  // Replaces the running values of column j by exact ones; false if it is (nearly) in the span.
+  // Replaces the running values of column j by exact ones, dropping it if it is (nearly) in
+  // the span of the picks.
   const auto verify = [&](int j, int k) {
     const double s_exact = deflate(j, k);
-    verified_[j] = 1;
-    if (s_exact <= rel2 * norms0_[j]) {
-      active_[j] = 0;
-      return false;
+    verified_[static_cast<size_t>(j)] = 1;
+    if (s_exact <= rel2 * s0[j]) {
+      dot[j] = kDropped;
+      return;
     }
-    sq_[j] = s_exact;
-    dot_[j] = residual_.dot(unit_);
-    return true;
+    sq[j] = s_exact;
+    dot[j] = residual_.dot(unit_);
   };
 
+  double dot_scale = phi_norm;  // ‖φ'‖ when dot was last computed directly
   for (int k = 0; k < n_; ++k) {
     int best = -1;
+    auto key = key_.head(m);
     for (;;) {
-      best = -1;
-      int second = -1;
-      double bp = 0.0, bs = 1.0, sp = 0.0, ss = 1.0;
-      for (int j = 0; j < m; ++j) {
-        if (!active_[j]) continue;
-        const double s = sq_[j];
-        if (s <= rel2 * norms0_[j]) {  // (nearly) in the span of the picks: skip for good
-          active_[j] = 0;
-          continue;
-        }
-        const double p = dot_[j];
-        if (p <= 0.0) continue;
-        // p/√s > bp/√bs (1 + kTie) without square roots (p, bp > 0): near-ties keep the
-        // lower index, so duplicated or positively scaled columns resolve deterministically.
-        if (best < 0 || p * p * bs > bp * bp * s * (1.0 + 2.0 * kTie)) {
-          second = best;
-          sp = bp;
-          ss = bs;
-          best = j;
-          bp = p;
-          bs = s;
-        } else if (second < 0 || p * p * ss > sp * sp * s) {
-          second = j;
-          sp = p;
-          ss = s;
-        }
-      }
-      if (best < 0) break;
-      const double best_val = bp / std::sqrt(bs);
-      const bool near_tie = second >= 0 && sp / std::sqrt(ss) >= best_val * (1.0 - kNear);
-      if (!near_tie) {
-        if (!verified_[best] && bs < kFragile * norms0_[best]) {
-          verify(best, k);  // running values may have lost digits: search again with exact ones
-          continue;
-        }
+      // key = p²/s for selectable columns (p > 0, not in the span), −1 otherwise: its argmax is
+      // the largest scalar projection p/√s.
+      const double k_max = selection_keys(dot, sq, s0, rel2, key);
+      if (!(k_max > 0.0)) {
+        best = -1;
         break;
       }
-      // Several columns within kNear of the best: make their values exact, then search again.
-      bool changed = false;
-      for (int j = 0; j < m; ++j) {
-        if (!active_[j] || verified_[j] || !(dot_[j] > 0.0)) continue;
-        if (dot_[j] / std::sqrt(sq_[j]) >= best_val * (1.0 - kNear)) {
-          verify(j, k);
-          changed = true;
-        }
+      // Near-ties (within kTie) go to the lowest index, so duplicated or positively scaled
+      // columns resolve deterministically.
+      const double threshold = k_max * (1.0 - 2.0 * kTie);
+      best = 0;
+      while (key[best] < threshold) ++best;  // terminates: some key equals k_max
+
+      if (!verified_[static_cast<size_t>(best)] && sq[best] < kFragile * s0[best]) {
+        verify(best, k);  // running values may have lost digits: search again with exact ones
+        continue;
       }
-      if (!changed) break;
+      break;
     }
     if (best < 0) break;
     const double s_exact = deflate(best, k);
-    if (s_exact <= rel2 * norms0_[best]) {  // only reachable through rounding: drop and retry
-      active_[best] = 0;
+    if (s_exact <= rel2 * s0[best]) {  // only reachable through rounding: drop and retry
+      dot[best] = kDropped;
       --k;
       continue;
     }
@@ -169,17 +183,31 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
     basis_.col(k) = unit_;
     picked_[static_cast<size_t>(k)] = best;
     num_picked_ = k + 1;
-    active_[best] = 0;
+    dot[best] = kDropped;
     const double alpha = residual_.dot(unit_);
     residual_.noalias() -= alpha * unit_;
-    if (k + 1 == n_ || residual_.norm() <= res_tol) break;
-    for (int j = 0; j < m; ++j) {
-      if (!active_[j]) continue;
-      const double c = unit_.dot(delta_star.col(j));
-      dot_[j] -= alpha * c;
-      sq_[j] -= c * c;
-      verified_[j] = 0;
+    // Keep φ' orthogonal to every pick to working precision (rounding leaves ε‖φ‖ in their span,
+    // which would dominate φ'·d once ‖φ'‖ is small).
+    for (int l = 0; l <= k; ++l) residual_.noalias() -= basis_.col(l).dot(residual_) * basis_.col(l);
+    const double res_norm = residual_.norm();
+    if (k + 1 == n_ || res_norm <= res_tol) break;
+    // Running updates: Δ̂_k·d' = Δ̂_k·d, ‖d'‖² −= c², φ'·d' −= (φ'·Δ̂_k) c.
+    coeff.noalias() = delta_star.transpose() * basis_.col(k);
+    sq -= coeff.cwiseAbs2();
+    if (res_norm < 1e-3 * dot_scale) {
+      // The running φ'·d' carries an error of order ε‖φ‖‖d‖; once ‖φ'‖ has shrunk far below
+      // ‖φ‖ recompute it directly as φ'·d (φ' is orthogonal to every pick), error ε‖φ'‖‖d‖.
+      coeff.noalias() = delta_star.transpose() * residual_;
+      dot = (dot.array() == kDropped).select(dot, coeff);
+      dot_scale = res_norm;
+    } else {
+      dot -= alpha * coeff;  // −∞ (dropped) stays −∞
     }
+    std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
+    for (int j = 0; j < m; ++j)
+      // Far below its original length the running values have lost digits: recompute now,
+      // which also drops at once every column that has fallen into the span of the picks.
+      if (sq[j] < kFragile * s0[j] && dot[j] != kDropped) verify(j, k + 1);
   }
   phi_delta = phi - residual_;
   return Status::kOk;

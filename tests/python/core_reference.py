@@ -11,8 +11,9 @@ import numpy as np
 REL_COLUMN = 1e-9   # a deflated column shorter than this times its original length is skipped
 PROJ_TOL = 1e-12    # stop when the largest projection is <= this times |phi|
 RES_TOL = 1e-12     # stop when the residual is <= this times |phi|
-TIE = 1e-9          # projections this close (relative) are a tie: the lower index is taken
-AMBIGUOUS = 1e-7    # a runner-up this close (but no tie) makes the pick order ambiguous
+TIE = 1e-6          # projections this close (relative) are a tie: the lower index is taken
+# A projection near the tie threshold, within [1 - 10 TIE, 1 - TIE/10] of the largest, can fall
+# on either side of it through rounding: the pick order from that step on is not compared.
 
 
 def greedy_reference(delta_star: np.ndarray, phi: np.ndarray):
@@ -38,8 +39,8 @@ def greedy_reference(delta_star: np.ndarray, phi: np.ndarray):
         if best <= PROJ_TOL * phi_norm:
             break
         j = int(np.flatnonzero(proj >= best * (1.0 - TIE))[0])
-        others = proj[proj < best * (1.0 - TIE)]
-        if ambiguous is None and (len(picks) == n - 1 or (others.size and others.max() >= best * (1.0 - AMBIGUOUS))):
+        near = (proj >= best * (1.0 - 10 * TIE)) & (proj <= best * (1.0 - TIE / 10))
+        if ambiguous is None and near.any():
             ambiguous = len(picks)
         u = w[:, j] / lengths[j]                                      # eq. 6
         picks.append(j)

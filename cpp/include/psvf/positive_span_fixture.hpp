@@ -58,10 +58,11 @@ class GreedySelector {
   Eigen::MatrixXd basis_;       // n × n, orthonormal unit vectors Δ̂ of the picks so far
   Eigen::VectorXd norms0_;      // capacity, squared original column lengths
   Eigen::VectorXd sq_;          // capacity, squared lengths of the deflated columns
-  Eigen::VectorXd dot_;         // capacity, φ'·d' (residual · deflated column)
+  Eigen::VectorXd dot_;         // capacity, φ'·d' (residual · deflated column); −∞ = dropped
+  Eigen::VectorXd coeff_;       // capacity, Δ̂_k·d for the latest pick
+  Eigen::VectorXd key_;         // capacity, sign(p)·p²/s, monotone in the scalar projection
   Eigen::VectorXd residual_;    // n, deflated command φ'
   Eigen::VectorXd unit_;        // n, candidate deflated column
-  std::vector<char> active_;    // capacity, column still selectable
   std::vector<char> verified_;  // capacity, sq_/dot_ recomputed explicitly in this pick
   std::vector<int> picked_;     // n
   int num_picked_ = 0;
@@ -106,6 +107,8 @@ class ConeProjector {
   int num_passive_ = 0;
   Eigen::VectorXd lambda_;      // capacity
   Eigen::VectorXd colnorm_;     // capacity, column lengths
+  Eigen::VectorXd scale_;       // capacity, 1/‖d_j‖ for selectable columns, 0 otherwise
+  Eigen::VectorXd grad_;        // capacity, δ*ᵀ(φ − δ*λ)
   Eigen::VectorXd z_;           // n (passive least-squares solution)
   Eigen::VectorXd x_;           // n (current passive coefficients)
   Eigen::VectorXd qtb_;         // n
