@@ -77,6 +77,21 @@ void BM_Latency(benchmark::State& state) {
   state.counters["max_ns"] = ns.back();
 }
 
+// Generic (dynamic-size) implementation at n = 6, to measure the fixed-size fast path against.
+void BM_GreedyGeneric(benchmark::State& state) {
+  const int m = static_cast<int>(state.range(0));
+  const Problem p = make_problem(m, 42);
+  psvf::GreedySelector g(kN, m);
+  g.set_fixed_size_fast_path(state.range(1) != 0);
+  Eigen::VectorXd v(kN);
+  int c = 0;
+  for (auto _ : state) {
+    g.select(p.phis.col(c), p.delta_star, v);
+    benchmark::DoNotOptimize(v.data());
+    c = (c + 1) % kCommands;
+  }
+}
+
 void BM_TowardPoints(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));
   Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, m);
@@ -92,6 +107,8 @@ BENCHMARK(BM_Filter<psvf::Method::kGreedy>)->Name("greedy/filter")->Arg(8)->Arg(
 BENCHMARK(BM_Filter<psvf::Method::kCone>)->Name("cone/filter")->Arg(8)->Arg(64)->Arg(1000);
 BENCHMARK(BM_Latency<psvf::Method::kGreedy>)->Name("greedy/latency")->Arg(8)->Arg(64)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Latency<psvf::Method::kCone>)->Name("cone/latency")->Arg(8)->Arg(64)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GreedyGeneric)->Name("greedy/select/fixed6_vs_dynamic")
+    ->ArgNames({"m", "fixed"})->Args({8, 1})->Args({8, 0})->Args({64, 1})->Args({64, 0})->Args({1000, 1})->Args({1000, 0});
 BENCHMARK(BM_TowardPoints)->Name("toward_points")->Arg(8)->Arg(1000);
 
 }  // namespace

@@ -90,18 +90,21 @@ GreedySelector::GreedySelector(int n, int capacity, GreedyTolerances tol)
   picked_.assign(static_cast<size_t>(n), -1);
 }
 
-Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
-                              const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
-                              Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
-  num_picked_ = 0;
-  const Status st = screen(n_, capacity_, phi, delta_star, phi_delta.size());
-  phi_delta.setZero();
-  if (st != Status::kOk) return st;
+// The selection proper, for a fixed (N = 6, the twist fast path) or dynamic command dimension.
+template <int N>
+Status GreedySelector::run_greedy(const double* phi_data, const double* delta_data,
+                                  Eigen::Index outer_stride, int m) noexcept {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, Eigen::Dynamic>;
+  const Eigen::Map<const Vec> phi(phi_data, n_);
+  const Eigen::Map<const Mat, 0, Eigen::OuterStride<>> delta_star(delta_data, n_, m,
+                                                                    Eigen::OuterStride<>(outer_stride));
+  Eigen::Map<Vec> residual(residual_.data(), n_);
+  Eigen::Map<Vec> unit(unit_.data(), n_);
+  Eigen::Map<Mat> basis(basis_.data(), n_, n_);
 
-  const int m = static_cast<int>(delta_star.cols());
-  residual_ = phi;
+  residual = phi;
   const double phi_norm = phi.norm();
-  if (m == 0) return Status::kOk;
   auto s0 = norms0_.head(m);
   s0.noalias() = delta_star.colwise().squaredNorm().transpose();
   if (!std::isfinite(s0.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
@@ -124,13 +127,13 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
     if (!(s0[j] > zero2)) dot[j] = kDropped;  // zero-length column: never selectable
   std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
 
-  // Explicit deflated column j (twice-iterated Gram–Schmidt against the k picks) into unit_;
+  // Explicit deflated column j (twice-iterated Gram–Schmidt against the k picks) into unit;
   // returns its squared length.
   const auto deflate = [&](int j, int k) {
-    unit_ = delta_star.col(j);
+    unit = delta_star.col(j);
     for (int pass = 0; pass < 2; ++pass)
-      for (int l = 0; l < k; ++l) unit_.noalias() -= basis_.col(l).dot(unit_) * basis_.col(l);
-    return unit_.squaredNorm();
+      for (int l = 0; l < k; ++l) unit.noalias() -= basis.col(l).dot(unit) * basis.col(l);
+    return unit.squaredNorm();
   };
   // Replaces the running values of column j by exact ones, dropping it if it is (nearly) in
   // the span of the picks.
@@ -142,7 +145,7 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
       return;
     }
     sq[j] = s_exact;
-    dot[j] = residual_.dot(unit_);
+    dot[j] = residual.dot(unit);
   };
 
   double dot_scale = phi_norm;  // ‖φ'‖ when dot was last computed directly
@@ -177,27 +180,27 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
       continue;
     }
     const double best_len = std::sqrt(s_exact);
-    if (residual_.dot(unit_) / best_len <= proj_tol) break;  // largest projection ≤ 0: stop
+    if (residual.dot(unit) / best_len <= proj_tol) break;  // largest projection ≤ 0: stop
 
-    unit_ /= best_len;
-    basis_.col(k) = unit_;
+    unit /= best_len;
+    basis.col(k) = unit;
     picked_[static_cast<size_t>(k)] = best;
     num_picked_ = k + 1;
     dot[best] = kDropped;
-    const double alpha = residual_.dot(unit_);
-    residual_.noalias() -= alpha * unit_;
+    const double alpha = residual.dot(unit);
+    residual.noalias() -= alpha * unit;
     // Keep φ' orthogonal to every pick to working precision (rounding leaves ε‖φ‖ in their span,
     // which would dominate φ'·d once ‖φ'‖ is small).
-    for (int l = 0; l <= k; ++l) residual_.noalias() -= basis_.col(l).dot(residual_) * basis_.col(l);
-    const double res_norm = residual_.norm();
+    for (int l = 0; l <= k; ++l) residual.noalias() -= basis.col(l).dot(residual) * basis.col(l);
+    const double res_norm = residual.norm();
     if (k + 1 == n_ || res_norm <= res_tol) break;
     // Running updates: Δ̂_k·d' = Δ̂_k·d, ‖d'‖² −= c², φ'·d' −= (φ'·Δ̂_k) c.
-    coeff.noalias() = delta_star.transpose() * basis_.col(k);
+    coeff.noalias() = delta_star.transpose() * basis.col(k);
     sq -= coeff.cwiseAbs2();
     if (res_norm < 1e-3 * dot_scale) {
       // The running φ'·d' carries an error of order ε‖φ‖‖d‖; once ‖φ'‖ has shrunk far below
       // ‖φ‖ recompute it directly as φ'·d (φ' is orthogonal to every pick), error ε‖φ'‖‖d‖.
-      coeff.noalias() = delta_star.transpose() * residual_;
+      coeff.noalias() = delta_star.transpose() * residual;
       dot = (dot.array() == kDropped).select(dot, coeff);
       dot_scale = res_norm;
     } else {
@@ -209,8 +212,23 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
       // which also drops at once every column that has fallen into the span of the picks.
       if (sq[j] < kFragile * s0[j] && dot[j] != kDropped) verify(j, k + 1);
   }
-  phi_delta = phi - residual_;
   return Status::kOk;
+}
+
+Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                              const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
+                              Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
+  num_picked_ = 0;
+  const Status st = screen(n_, capacity_, phi, delta_star, phi_delta.size());
+  phi_delta.setZero();
+  if (st != Status::kOk) return st;
+  const int m = static_cast<int>(delta_star.cols());
+  if (m == 0) return Status::kOk;
+  const Status run = n_ == 6 && fast_path_ ? run_greedy<6>(phi.data(), delta_star.data(), delta_star.outerStride(), m)
+                             : run_greedy<Eigen::Dynamic>(phi.data(), delta_star.data(),
+                                                          delta_star.outerStride(), m);
+  if (run == Status::kOk) phi_delta = phi - residual_;
+  return run;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -187,6 +187,25 @@ TEST(Greedy, AtMostNPicksAndInvariantToColumnScaling) {
   }
 }
 
+TEST(Greedy, FixedSizeFastPathMatchesGenericImplementation) {
+  std::mt19937 gen(8);
+  std::normal_distribution<double> nd;
+  psvf::GreedySelector fast(6, 500), generic(6, 500);
+  generic.set_fixed_size_fast_path(false);
+  VectorXd a(6), b(6);
+  for (int t = 0; t < 300; ++t) {
+    const int m = (t * 13) % 500;
+    MatrixXd d = MatrixXd::NullaryExpr(6, m, [&] { return nd(gen); });
+    if (t % 2) d.bottomRows(3).setZero();
+    const VectorXd phi = VectorXd::NullaryExpr(6, [&] { return nd(gen); });
+    ASSERT_EQ(fast.select(phi, d, a), Status::kOk);
+    ASSERT_EQ(generic.select(phi, d, b), Status::kOk);
+    ASSERT_EQ(fast.num_picked(), generic.num_picked());
+    for (int k = 0; k < fast.num_picked(); ++k) EXPECT_EQ(fast.picked()[k], generic.picked()[k]);
+    EXPECT_LT((a - b).norm(), 1e-12 * phi.norm());
+  }
+}
+
 TEST(Cone, KktConditionsOnRandomCases) {
   std::mt19937 gen(5);
   std::normal_distribution<double> nd;

@@ -51,7 +51,13 @@ class GreedySelector {
   int n() const noexcept { return n_; }
   int capacity() const noexcept { return capacity_; }
 
+  /// For n = 6 a fixed-size implementation is used (on by default); false forces the generic
+  /// one (same results; exists so that the benchmark can compare the two).
+  void set_fixed_size_fast_path(bool on) noexcept { fast_path_ = on; }
+
  private:
+  template <int N>
+  Status run_greedy(const double* phi, const double* delta, Eigen::Index outer_stride, int m) noexcept;
   int n_;
   int capacity_;
   GreedyTolerances tol_;
@@ -66,6 +72,7 @@ class GreedySelector {
   std::vector<char> verified_;  // capacity, sq_/dot_ recomputed explicitly in this pick
   std::vector<int> picked_;     // n
   int num_picked_ = 0;
+  bool fast_path_ = true;
 };
 
 /// Exact Euclidean projection onto the convex cone of the fixture vectors:

@@ -78,17 +78,8 @@ CArray vector_arg(py::handle h, const char* name, py::ssize_t n) {
   return a;
 }
 
-/// (n, m) float64 matrix in column-major order, finite; n < 0: any number of rows.
-FArray fixture_matrix(py::handle h, const char* name, py::ssize_t n) {
-  FArray a = as_array<FArray>(h, name);
-  if (a.ndim() != 2 || (n >= 0 && a.shape(0) != n)) {
-    std::ostringstream s;
-    s << name << ": expected shape (" << (n >= 0 ? std::to_string(n) : std::string("n"))
-      << ", m), one fixture vector per column, got " << shape_str(a);
-    if (a.ndim() == 2 && n >= 0 && a.shape(1) == n) s << " (is it transposed?)";
-    fail(s.str());
-  }
-  // finiteness in column-major order, reported as (row, column)
+/// Throws naming the first non-finite entry (row, column) of a column-major (rows, cols) array.
+void require_finite_matrix(const FArray& a, const char* name) {
   const double* p = a.data();
   for (py::ssize_t j = 0; j < a.shape(1); ++j)
     for (py::ssize_t i = 0; i < a.shape(0); ++i)
@@ -98,6 +89,20 @@ FArray fixture_matrix(py::handle h, const char* name, py::ssize_t n) {
           << ", column " << j;
         fail(s.str());
       }
+}
+
+/// (n, m) float64 matrix in column-major order, finite (unless check_finite is false, for the
+/// per-tick calls, which detect non-finite input themselves); n < 0: any number of rows.
+FArray fixture_matrix(py::handle h, const char* name, py::ssize_t n, bool check_finite = true) {
+  FArray a = as_array<FArray>(h, name);
+  if (a.ndim() != 2 || (n >= 0 && a.shape(0) != n)) {
+    std::ostringstream s;
+    s << name << ": expected shape (" << (n >= 0 ? std::to_string(n) : std::string("n"))
+      << ", m), one fixture vector per column, got " << shape_str(a);
+    if (a.ndim() == 2 && n >= 0 && a.shape(1) == n) s << " (is it transposed?)";
+    fail(s.str());
+  }
+  if (check_finite) require_finite_matrix(a, name);
   return a;
 }
 
@@ -220,7 +225,7 @@ void set_fixture_c_tau(PositiveSpanFixture& f, py::handle c_tau) {
 }
 
 FArray checked_delta(PositiveSpanFixture& f, py::handle delta_star) {
-  FArray d = fixture_matrix(delta_star, "delta_star", f.n());
+  FArray d = fixture_matrix(delta_star, "delta_star", f.n(), false);
   if (d.shape(1) > f.capacity())
     fail("delta_star: " + std::to_string(d.shape(1)) +
          " fixture vectors exceed the capacity " + std::to_string(f.capacity()) +
@@ -238,6 +243,7 @@ py::array_t<double> fixture_filter(PositiveSpanFixture& f, py::handle phi, py::h
     py::gil_scoped_release release;
     st = f.filter(vmap(p), mmap(d), v);
   }
+  if (st == Status::kNonFinite) require_finite_matrix(d, "delta_star");  // names the entry
   check_status(st, "filter");
   return out;
 }
@@ -264,6 +270,7 @@ py::array_t<double> fixture_filter_batch(PositiveSpanFixture& f, py::handle phis
       st = f.filter(Eigen::Map<const Eigen::VectorXd>(in + i * n, n), dm, v);
     }
   }
+  if (st == Status::kNonFinite) require_finite_matrix(d, "delta_star");
   check_status(st, "filter_batch");
   return out;
 }
