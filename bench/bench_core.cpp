@@ -74,6 +74,7 @@ void BM_Latency(benchmark::State& state) {
   std::sort(ns.begin(), ns.end());
   state.counters["p50_ns"] = ns[kCalls / 2];
   state.counters["p99_ns"] = ns[kCalls * 99 / 100];
+  state.counters["p999_ns"] = ns[kCalls * 999 / 1000];
   state.counters["max_ns"] = ns.back();
 }
 

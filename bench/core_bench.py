@@ -68,13 +68,17 @@ def problem(m: int, seed: int = 42):
 
 
 def per_call_us(fn, phis, repeats: int, calls: int) -> float:
-    """Median over `repeats` of the mean time per call (µs) of `calls` calls."""
+    """Median over `repeats` of the mean process CPU time per call (µs) of `calls` calls.
+
+    CPU time rather than wall time: the machine is shared, and wall time includes the time
+    other processes hold the cores.
+    """
     samples = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for i in range(calls):
             fn(phis[i % len(phis)])
-        samples.append((time.perf_counter() - t0) / calls * 1e6)
+        samples.append((time.process_time() - t0) / calls * 1e6)
     return statistics.median(samples)
 
 
@@ -110,22 +114,26 @@ def main() -> int:
         for method in ("greedy", "cone"):
             f = psvf.PositiveSpanFixture(N, 0.2, method, capacity=m)
             f.filter_batch(phis[:1000], d)  # warm up
-            times = []
+            wall, cpu = [], []
             for _ in range(repeats if m == 8 else 3):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 f.filter_batch(phis, d)
-                times.append(time.perf_counter() - t0)
-            batch.append({"m": m, "method": method, "commands_per_s": count / statistics.median(times)})
+                wall.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
+            batch.append({"m": m, "method": method,
+                          "commands_per_s_cpu": count / statistics.median(cpu),
+                          "commands_per_s_wall": count / statistics.median(wall)})
 
-    print(f"\nsingle command from Python, n = {N} (median of {repeats} runs, µs per call)")
+    print(f"\nsingle command from Python, n = {N} (median of {repeats} runs, CPU µs per call)")
     print(f"{'m':>6} {'psvf greedy':>12} {'numpy greedy':>13} {'ratio':>7} {'psvf cone':>10} {'scipy nnls':>11} {'ratio':>7}")
     for m in MS:
         r = {row["impl"]: row["us_per_call"] for row in rows if row["m"] == m}
         print(f"{m:>6} {r['psvf greedy']:>12.2f} {r['numpy greedy']:>13.2f} {r['numpy greedy'] / r['psvf greedy']:>6.0f}x"
               f" {r['psvf cone']:>10.2f} {r['scipy nnls']:>11.2f} {r['scipy nnls'] / r['psvf cone']:>6.0f}x")
-    print(f"\nfilter_batch, n = {N} (commands per second)")
+    print(f"\nfilter_batch, n = {N} (commands per second, one thread; by CPU time and by wall time)")
     for b in batch:
-        print(f"  m = {b['m']:>4}  {b['method']:<6}  {b['commands_per_s']:>12,.0f} /s")
+        print(f"  m = {b['m']:>4}  {b['method']:<6}  {b['commands_per_s_cpu']:>12,.0f} /s CPU"
+              f"  {b['commands_per_s_wall']:>12,.0f} /s wall")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"single": rows, "batch": batch}, fh, indent=2)
