@@ -14,7 +14,7 @@ target_include_directories(psvf_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(psvf_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
 if(PSVF_CHECK_MALLOC)
-  target_compile_definitions(psvf_core PUBLIC PSVF_CHECK_MALLOC)
+  target_compile_definitions(psvf_core PUBLIC PSVF_CHECK_MALLOC EIGEN_RUNTIME_NO_MALLOC)
 endif()
 install(TARGETS psvf_core EXPORT psvfTargets COMPONENT dev
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

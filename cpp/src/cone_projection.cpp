@@ -4,6 +4,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "psvf/no_malloc.hpp"
 #include "psvf/positive_span_fixture.hpp"
 
 namespace psvf {
@@ -63,6 +64,7 @@ bool ConeProjector::solve_passive(const Eigen::Ref<const Eigen::MatrixXd>& a,
 Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
                               const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
                               Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
   iterations_ = 0;
   num_passive_ = 0;
   const bool shape_ok = phi.size() == n_ && delta_star.rows() == n_ && phi_delta.size() == n_;

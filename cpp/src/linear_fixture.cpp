@@ -4,6 +4,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "psvf/no_malloc.hpp"
 
 namespace psvf {
 
@@ -54,6 +55,7 @@ bool LinearFixture::orthonormalise(const Eigen::Ref<const Eigen::MatrixXd>& delt
 }
 
 Status LinearFixture::set_delta(const Eigen::Ref<const Eigen::MatrixXd>& delta) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
   if (delta.rows() != n_ || delta.cols() != k_) return Status::kBadShape;
   if (!delta.allFinite()) return Status::kNonFinite;
   return orthonormalise(delta) ? Status::kOk : Status::kRankDeficient;
@@ -76,6 +78,7 @@ void LinearFixture::set_c_tau(const Eigen::VectorXd& c_tau) {
 
 Status LinearFixture::filter(const Eigen::Ref<const Eigen::VectorXd>& f,
                              Eigen::Ref<Eigen::VectorXd> v) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
   if (f.size() != n_ || v.size() != n_) {
     v.setZero();
     return Status::kBadShape;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "psvf/no_malloc.hpp"
 
 namespace psvf {
 
@@ -218,6 +219,7 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
 Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
                               const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
                               Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
   num_picked_ = 0;
   const Status st = screen(n_, capacity_, phi, delta_star, phi_delta.size());
   phi_delta.setZero();
@@ -277,6 +279,7 @@ void PositiveSpanFixture::set_c_tau(const Eigen::VectorXd& c_tau) {
 Status PositiveSpanFixture::filter(const Eigen::Ref<const Eigen::VectorXd>& phi,
                                    const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
                                    Eigen::Ref<Eigen::VectorXd> v) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
   if (v.size() != n_) {
     v.setZero();
     phi_delta_.setZero();
