@@ -12,6 +12,7 @@ namespace psvf {
 namespace {
 constexpr double kGradTol = 1e-12;   // stop when max_j g_j/‖d_j‖ ≤ kGradTol·‖φ‖
 constexpr double kRankTol = 1e-13;   // a passive column is dependent when ‖d'‖ ≤ kRankTol·‖d‖
+constexpr double kZeroLength = 1e-150;  // columns this short are ignored (λ = 0)
 }  // namespace
 
 ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
@@ -84,7 +85,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   const double b_norm = phi.norm();
   if (b_norm == 0.0) return Status::kOk;
   // 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.
-  scale = (colnorm.array() > 0.0).select(colnorm.array().inverse(), 0.0);
+  scale = (colnorm.array() > kZeroLength).select(colnorm.array().inverse(), 0.0);
   std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
   residual_ = phi;
   const double grad_tol = kGradTol * b_norm;

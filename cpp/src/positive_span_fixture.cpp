@@ -21,11 +21,13 @@ Status screen(int n, int capacity, const Eigen::Ref<const Eigen::VectorXd>& phi,
   return Status::kOk;  // δ* is checked through its column lengths by the caller
 }
 
-/// key_j = p_j²/s_j where p_j > 0 and s_j > rel2·s0_j, else −1; returns max_j key_j.
+/// key_j = (p_j/‖φ‖)²/s_j where p_j > 0 and s_j > rel2·s0_j, else −1; returns max_j key_j.
+/// (p is scaled by 1/‖φ‖ first so that p² can neither underflow nor overflow.)
 /// Written with Eigen's packet primitives so that the division and the selection vectorise
 /// (Eigen 3.4 does not vectorise Array::select).
 template <typename V, typename K>
-double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, K& key) noexcept {
+double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, double inv_phi_norm,
+                      K& key) noexcept {
   using namespace Eigen::internal;
   using Packet = packet_traits<double>::type;
   constexpr Eigen::Index kSize = packet_traits<double>::size;
@@ -38,18 +40,21 @@ double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, K& ke
   double result = -1.0;
   if (m >= kSize) {
     const Packet zero = pset1<Packet>(0.0), minus_one = pset1<Packet>(-1.0), r = pset1<Packet>(rel2);
+    const Packet inv = pset1<Packet>(inv_phi_norm);
     Packet best = minus_one;
     for (; j + kSize <= m; j += kSize) {
       const Packet pp = ploadu<Packet>(p + j), ss = ploadu<Packet>(s + j), zz = ploadu<Packet>(z + j);
       const Packet ok = pand(pcmp_lt(zero, pp), pcmp_lt(pmul(r, zz), ss));
-      const Packet k = pselect(ok, pdiv(pmul(pp, pp), ss), minus_one);
+      const Packet q = pmul(pp, inv);
+      const Packet k = pselect(ok, pdiv(pmul(q, q), ss), minus_one);
       pstoreu(out + j, k);
       best = pmax(best, k);
     }
     result = predux_max(best);
   }
   for (; j < m; ++j) {
-    const double k = (p[j] > 0.0 && s[j] > rel2 * z[j]) ? p[j] * p[j] / s[j] : -1.0;
+    const double q = p[j] * inv_phi_norm;
+    const double k = (p[j] > 0.0 && s[j] > rel2 * z[j]) ? q * q / s[j] : -1.0;
     out[j] = k;
     result = std::max(result, k);
   }
@@ -156,7 +161,7 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
     for (;;) {
       // key = p²/s for selectable columns (p > 0, not in the span), −1 otherwise: its argmax is
       // the largest scalar projection p/√s.
-      const double k_max = selection_keys(dot, sq, s0, rel2, key);
+      const double k_max = selection_keys(dot, sq, s0, rel2, 1.0 / phi_norm, key);
       if (!(k_max > 0.0)) {
         best = -1;
         break;

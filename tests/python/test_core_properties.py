@@ -30,7 +30,7 @@ def greedy_reference(delta_star: np.ndarray, phi: np.ndarray):
     r = phi.astype(float).copy()
     phi_norm = np.linalg.norm(phi)
     len0 = np.linalg.norm(delta_star, axis=0)
-    active = len0 > 1e-300
+    active = len0 > 1e-150
     picks: list[int] = []
     ambiguous = None
     if phi_norm == 0.0 or m == 0:
@@ -174,6 +174,19 @@ def test_cone_invariant_to_column_order(n):
         # λ is unique when the columns are linearly independent
         if 0 < d.shape[1] <= n and np.linalg.matrix_rank(d) == d.shape[1]:
             assert np.allclose(lam1[perm], lam2, rtol=1e-7, atol=1e-9 * np.abs(lam1).max(initial=1.0))
+
+
+@pytest.mark.parametrize("method", ["greedy", "cone"])
+def test_homogeneous_in_extreme_scales(method):
+    # φ_Δ(aφ, bδ*) = a φ_Δ(φ, δ*) for a, b > 0, down to 1e-140 and up to 1e140
+    rng = np.random.default_rng(7)
+    for trial in range(60):
+        n = DIMS[trial % 3]
+        d, phi = random_case(rng, n, KINDS[trial % len(KINDS)])
+        base = psvf.project(d, phi, method)
+        for a, b in ((1e-140, 1.0), (1.0, 1e-140), (1e140, 1e-120), (1e-120, 1e140), (1e140, 1e140)):
+            got = psvf.project(d * b, phi * a, method)
+            assert np.allclose(got / a, base, rtol=0, atol=1e-9 * np.linalg.norm(phi)), (a, b)
 
 
 def test_greedy_can_leave_the_cone_but_cone_cannot():

@@ -14,8 +14,9 @@ struct GreedyTolerances {
   /// A column whose (deflated) length is at most this times its original length,
   /// or whose original length is at most `zero_length`, is skipped.
   double relative_column = 1e-9;
-  /// Absolute length under which an original column counts as zero.
-  double zero_length = 1e-300;
+  /// Absolute length at or under which an original column counts as zero (squared lengths are
+  /// used, so values below ~1e-154 behave like 1e-154).
+  double zero_length = 1e-150;
   /// Selection stops when the largest scalar projection is ≤ this times ‖φ‖.
   double projection = 1e-12;
   /// Selection stops when the residual ‖φ'‖ is ≤ this times ‖φ‖.
@@ -24,9 +25,12 @@ struct GreedyTolerances {
 
 /// Greedy positive-span vector selection (paper eqs. 6–11) with preallocated workspace.
 ///
-/// Picks, in turn, the column of δ* with the largest scalar projection φ·d/‖d‖, deflates φ
-/// and every column by the picked unit vector, and stops when the largest projection is ≤ 0
-/// (within tolerance), the residual vanishes, or n columns are picked.
+/// Picks, in turn, the column of δ* with the largest scalar projection φ'·d'/‖d'‖, deflates φ'
+/// and every remaining column by the picked unit vector, and stops when the largest projection
+/// is ≤ 0 (within tolerance), the residual vanishes, or n columns are picked. Projections within
+/// 1e-6 (relative) of the largest are a tie, won by the lowest column index. φ_Δ is the
+/// projection of φ onto the span of the picked original columns. The result does not change
+/// when a column is scaled by a positive factor.
 class GreedySelector {
  public:
   /// \param[in] n         command dimension (≥ 1)
@@ -38,7 +42,8 @@ class GreedySelector {
   /// \param[in] phi         command φ (dim n)
   /// \param[in] delta_star  fixture vectors δ*, one per column (n × m, m ≤ capacity)
   /// \param[out] phi_delta  projection φ_Δ of φ onto the span of the picked columns (dim n)
-  /// \return kOk, or an error status (phi_delta then zero and no columns picked)
+  /// \return kOk, or an error status (phi_delta then zero and no columns picked): kBadShape,
+  ///         kOverCapacity, kNonFinite (NaN/Inf in φ or δ*, or columns longer than ~1e154)
   Status select(const Eigen::Ref<const Eigen::VectorXd>& phi,
                 const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
                 Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept;
@@ -66,7 +71,7 @@ class GreedySelector {
   Eigen::VectorXd sq_;          // capacity, squared lengths of the deflated columns
   Eigen::VectorXd dot_;         // capacity, φ'·d' (residual · deflated column); −∞ = dropped
   Eigen::VectorXd coeff_;       // capacity, Δ̂_k·d for the latest pick
-  Eigen::VectorXd key_;         // capacity, sign(p)·p²/s, monotone in the scalar projection
+  Eigen::VectorXd key_;         // capacity, p²/s for selectable columns (p > 0), else −1
   Eigen::VectorXd residual_;    // n, deflated command φ'
   Eigen::VectorXd unit_;        // n, candidate deflated column
   std::vector<char> verified_;  // capacity, sq_/dot_ recomputed explicitly in this pick

@@ -155,6 +155,9 @@ double scalar_arg(py::handle h, const char* name) {
 
 void check_status(Status st, const char* context) {
   if (st == Status::kOk) return;
+  if (st == Status::kNonFinite)  // the inputs were finite: the squared column lengths overflowed
+    fail(std::string("delta_star: the squared length of a fixture vector overflows (entries "
+                     "above ~1e154); rescale the fixture vectors"));
   fail(std::string(context) + ": " + to_string(st));
 }
 
