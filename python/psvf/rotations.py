@@ -13,29 +13,49 @@ from . import _validate as _v
 __all__ = ["log", "exp", "orientation_error", "angle_between", "slerp", "random_at_angle"]
 
 
+def _quats(q, name: str) -> np.ndarray:
+    """(4,) or (m, 4) finite, non-zero quaternions, normalised."""
+    a = _v.as_float_array(q, name)
+    if a.ndim == 2:
+        return _v.quaternions(a, name)
+    return _v.quaternion(a, name)
+
+
 def log(q) -> np.ndarray:
-    """Rotation vector (3,) in rad (angle in [0, π]) of the quaternion q (4,) (x, y, z, w)."""
-    return Rotation.from_quat(_v.quaternion(q, "q")).as_rotvec()
+    """Rotation vector(s) in rad (angle in [0, π]) of quaternion(s) (x, y, z, w).
+
+    q (4,) -> (3,); q (m, 4) -> (m, 3).
+    """
+    return Rotation.from_quat(_quats(q, "q")).as_rotvec()
 
 
 def exp(r) -> np.ndarray:
-    """Unit quaternion (4,) (x, y, z, w) of the rotation vector r (3,) in rad."""
-    q = Rotation.from_rotvec(_v.vector(r, "r", 3)).as_quat()
-    return q if q[3] >= 0 else -q
+    """Unit quaternion(s) (x, y, z, w), w ≥ 0, of rotation vector(s) in rad: (3,) -> (4,), (m, 3) -> (m, 4)."""
+    a = _v.as_float_array(r, "r")
+    rv = _v.rows(a, "r", 3, "rotation vectors") if a.ndim == 2 else _v.vector(a, "r", 3)
+    q = Rotation.from_rotvec(rv).as_quat()
+    return q * np.where(q[..., 3:4] < 0.0, -1.0, 1.0)
 
 
 def orientation_error(q_target, q) -> np.ndarray:
-    """log(q_target ⊗ q⁻¹) (3,) rad, world frame: the rotation that turns q into q_target."""
-    rt = Rotation.from_quat(_v.quaternion(q_target, "q_target"))
-    rq = Rotation.from_quat(_v.quaternion(q, "q"))
+    """log(q_target ⊗ q⁻¹) in rad, world frame: the rotation that turns q into q_target.
+
+    (4,) and (4,) -> (3,); either or both (m, 4) -> (m, 3).
+    """
+    rt = Rotation.from_quat(_quats(q_target, "q_target"))
+    rq = Rotation.from_quat(_quats(q, "q"))
     return (rt * rq.inv()).as_rotvec()
 
 
-def angle_between(q1, q2) -> float:
-    """Total rotation angle (rad, in [0, π]) between two orientations (4,) (x, y, z, w)."""
-    a = Rotation.from_quat(_v.quaternion(q1, "q1"))
-    b = Rotation.from_quat(_v.quaternion(q2, "q2"))
-    return float((a * b.inv()).magnitude())
+def angle_between(q1, q2):
+    """Total rotation angle (rad, in [0, π]) between orientations (x, y, z, w).
+
+    (4,) and (4,) -> float; either or both (m, 4) -> (m,).
+    """
+    a = Rotation.from_quat(_quats(q1, "q1"))
+    b = Rotation.from_quat(_quats(q2, "q2"))
+    out = (a * b.inv()).magnitude()
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def slerp(q0, q1, t) -> np.ndarray:

@@ -114,3 +114,19 @@ def test_slerp_and_random_at_angle():
     assert np.abs(np.mean(axes, axis=0)).max() < 0.2              # axes spread over the sphere
     a = rotations.random_at_angle(q0, 0.3, 7)
     assert np.array_equal(a, rotations.random_at_angle(q0, 0.3, 7))  # int seed reproducible
+
+
+def test_rotations_accept_batches():
+    rng = np.random.default_rng(3)
+    qs = Rotation.random(5, random_state=rng).as_quat()
+    q = Rotation.random(random_state=rng).as_quat()
+    r = rotations.log(qs)
+    assert r.shape == (5, 3)
+    assert np.allclose(r, [rotations.log(x) for x in qs])
+    e = rotations.exp(r)
+    assert e.shape == (5, 4) and (e[:, 3] >= 0).all()
+    assert np.allclose(np.abs(np.sum(e * qs, axis=1)), 1.0)
+    err = rotations.orientation_error(qs, q)
+    assert np.allclose(err, [rotations.orientation_error(x, q) for x in qs])
+    ang = rotations.angle_between(qs, q)
+    assert ang.shape == (5,) and np.allclose(ang, np.linalg.norm(err, axis=1))
