@@ -93,6 +93,28 @@ void BM_GreedyGeneric(benchmark::State& state) {
   }
 }
 
+// The machine's own timing floor: the same loop around a fixed ~0.5 µs of arithmetic that
+// touches no fixture code, so that the maxima above can be read against it.
+void BM_LatencyFloor(benchmark::State& state) {
+  constexpr int kCalls = 20000;
+  std::vector<double> ns(kCalls);
+  double x = 1.0;
+  for (auto _ : state) {
+    for (int k = 0; k < kCalls; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < 400; ++i) x = x * 1.0000001 + 1e-9;
+      benchmark::DoNotOptimize(x);
+      const auto t1 = std::chrono::steady_clock::now();
+      ns[static_cast<size_t>(k)] = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    }
+  }
+  std::sort(ns.begin(), ns.end());
+  state.counters["p50_ns"] = ns[kCalls / 2];
+  state.counters["p99_ns"] = ns[kCalls * 99 / 100];
+  state.counters["p999_ns"] = ns[kCalls * 999 / 1000];
+  state.counters["max_ns"] = ns.back();
+}
+
 void BM_TowardPoints(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));
   Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, m);
@@ -108,6 +130,7 @@ BENCHMARK(BM_Filter<psvf::Method::kGreedy>)->Name("greedy/filter")->Arg(8)->Arg(
 BENCHMARK(BM_Filter<psvf::Method::kCone>)->Name("cone/filter")->Arg(8)->Arg(64)->Arg(1000);
 BENCHMARK(BM_Latency<psvf::Method::kGreedy>)->Name("greedy/latency")->Arg(8)->Arg(64)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Latency<psvf::Method::kCone>)->Name("cone/latency")->Arg(8)->Arg(64)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LatencyFloor)->Name("floor/latency")->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GreedyGeneric)->Name("greedy/select/fixed6_vs_dynamic")
     ->ArgNames({"m", "fixed"})->Args({8, 1})->Args({8, 0})->Args({64, 1})->Args({64, 0})->Args({1000, 1})->Args({1000, 0});
 BENCHMARK(BM_TowardPoints)->Name("toward_points")->Arg(8)->Arg(1000);
