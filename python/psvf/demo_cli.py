@@ -125,6 +125,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def register(subparsers) -> None:
     """Adds ``psvf demo`` to the ``psvf`` parser."""
     p = subparsers.add_parser("demo", help="cube-target fixture demo: writes a 3-D figure (PNG)",
-                              description=__doc__.splitlines()[0])
+                              description="The cube-target fixture demo (paper Figs. 2 and 5): "
+                                          "writes a 3-D figure, headless.")
     add_arguments(p)
     p.set_defaults(func=_run)
