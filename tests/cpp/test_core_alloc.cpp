@@ -173,6 +173,25 @@ INSTANTIATE_TEST_SUITE_P(BothMethods, FilterAllocation,
                          ::testing::Values(psvf::Method::kGreedy, psvf::Method::kCone),
                          [](const auto& info) { return std::string(psvf::to_string(info.param)); });
 
+TEST(CoreAlloc, FixedSizeArgumentsBindWithoutCopies) {
+  // Twists as Eigen::Matrix<double, 6, 1> and δ* as Matrix<double, 6, Dynamic> (or a block of a
+  // preallocated one) bind to the Ref parameters directly: still no allocation.
+  psvf::PositiveSpanFixture fixture(6, 1, psvf::Method::kGreedy, 32);  // an int c_tau converts
+  Eigen::Matrix<double, 6, Eigen::Dynamic> delta(6, 32);
+  delta.setRandom();
+  Eigen::Matrix<double, 6, 1> phi = Eigen::Matrix<double, 6, 1>::Ones(), v;
+  long count = 0;
+  psvf::Status st = psvf::Status::kBadShape;
+  {
+    AllocationCounter c;
+    st = fixture.filter(phi, delta.leftCols(20), v);
+    count = c.count();
+  }
+  EXPECT_EQ(st, psvf::Status::kOk);
+  EXPECT_EQ(count, 0);
+  EXPECT_LT((v - phi).norm(), 1e-12);  // c_τ = 1: the identity
+}
+
 TEST(CoreAlloc, LinearFixtureGeneratorsAndRotationsNeverAllocate) {
   Eigen::MatrixXd delta(6, 2);
   delta.setRandom();
