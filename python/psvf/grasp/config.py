@@ -1,0 +1,112 @@
+"""Configuration of the grasp-manifold simulation, read from ``configs/grasp/*.toml``.
+
+Every length is in metres and every angle in radians.
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+#: The repository root (this file is python/psvf/grasp/config.py).
+REPO_ROOT = Path(__file__).resolve().parents[3]
+#: The configuration shipped with the project.
+DEFAULT_CONFIG = REPO_ROOT / "configs" / "grasp" / "mug.toml"
+#: The shipped grasp set (written by ``python -m psvf.grasp.generator``).
+DEFAULT_GRASP_SET = REPO_ROOT / "data" / "grasp" / "mug_grasps.txt"
+
+
+@dataclass(frozen=True)
+class MugConfig:
+    """A mug: a solid cylinder (bottom at z = 0, axis z) and a torus handle in the x–z plane."""
+
+    body_radius: float = 0.040
+    body_height: float = 0.100
+    handle_center_x: float = 0.055
+    handle_center_z: float = 0.050
+    handle_major_radius: float = 0.025
+    handle_minor_radius: float = 0.007
+
+
+@dataclass(frozen=True)
+class HandConfig:
+    """The simplified Barrett Hand used by the grasp-quality check."""
+
+    reach: float = 0.120
+    max_aperture: float = 0.200
+    min_width: float = 0.004
+    friction: float = 0.5
+
+
+@dataclass(frozen=True)
+class GeneratorConfig:
+    """Sampling of candidate palm poses."""
+
+    seed: int = 20130603
+    standoff: float = 0.020
+    body_candidates: int = 700
+    top_candidates: int = 250
+    handle_candidates: int = 500
+    rim_margin: float = 0.010
+    march_step: float = 0.0005
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """The simulation of paper section III-C (see docs/grasp.md for each choice)."""
+
+    start_position: tuple = (0.0, -0.30, 0.12)
+    start_normal: tuple = (0.0, 1.0, 0.0)
+    start_thumb: tuple = (0.0, 0.0, 1.0)
+    steps: int = 10000
+    command_bound: float = 0.5
+    step_size: float = 0.001
+    rot_scale: float = 0.10
+    position_tolerance: float = 0.010
+    orientation_tolerance: float = 0.10
+    cm_per_unit: float = 100.0
+    seeds: int = 10
+    c_taus: tuple = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
+
+    def start_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The start palm pose: position (3,) in m and quaternion (4,) x, y, z, w."""
+        from .mug import palm_quaternion
+
+        return np.asarray(self.start_position, float), palm_quaternion(self.start_normal, self.start_thumb)
+
+
+@dataclass(frozen=True)
+class GraspConfig:
+    """Everything in one ``configs/grasp/*.toml`` file."""
+
+    mug: MugConfig = field(default_factory=MugConfig)
+    hand: HandConfig = field(default_factory=HandConfig)
+    generator: GeneratorConfig = field(default_factory=GeneratorConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+
+
+def _section(cls, table: dict, name: str):
+    known = {f.name for f in fields(cls)}
+    unknown = set(table) - known
+    if unknown:
+        raise ValueError(f"config section [{name}]: unknown keys {sorted(unknown)}")
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
+    return cls(**values)
+
+
+def load_config(path: str | Path | None = None) -> GraspConfig:
+    """Reads a grasp configuration (TOML); missing keys take the defaults above."""
+    path = Path(path) if path is not None else DEFAULT_CONFIG
+    with open(path, "rb") as fh:
+        data = tomllib.load(fh)
+    unknown = set(data) - {"mug", "hand", "generator", "sim"}
+    if unknown:
+        raise ValueError(f"config {path}: unknown sections {sorted(unknown)}")
+    return GraspConfig(
+        mug=_section(MugConfig, data.get("mug", {}), "mug"),
+        hand=_section(HandConfig, data.get("hand", {}), "hand"),
+        generator=_section(GeneratorConfig, data.get("generator", {}), "generator"),
+        sim=_section(SimConfig, data.get("sim", {}), "sim"),
+    )
