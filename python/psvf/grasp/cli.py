@@ -1,5 +1,54 @@
-"""Subcommands of this subsystem (see psvf.cli)."""
+"""``psvf grasp-sim``: the grasp-pose manifold sweep of paper section III-C (table and figures)."""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
 
 
 def register(subparsers) -> None:
-    """Adds this subsystem's subcommands to the ``psvf`` parser."""
+    """Adds ``grasp-sim`` to the ``psvf`` parser."""
+    p = subparsers.add_parser(
+        "grasp-sim",
+        help="grasp-pose manifold simulation: steps to convergence over c_tau (paper Table I)",
+        description="Runs c_tau x seeds x methods of the grasp-manifold simulation and writes "
+                    "DIR/steps.csv, DIR/table.md and PNG figures.")
+    p.add_argument("--seeds", type=int, default=None, help="number of command seeds 0..N-1 (default: config, 10)")
+    p.add_argument("--out", default="out/grasp", help="output directory (default: %(default)s)")
+    p.add_argument("--config", default=None, help="grasp config TOML (default: configs/grasp/mug.toml)")
+    p.add_argument("--grasps", default=None, help="grasp pose list (default: data/grasp/mug_grasps.txt)")
+    p.add_argument("--methods", default="greedy,cone", help="comma-separated methods (default: %(default)s)")
+    p.add_argument("--threads", type=int, default=0, help="worker threads (default: all cores)")
+    p.add_argument("--no-figures", action="store_true", help="write only the tables")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .config import load_config
+    from .figures import all_figures
+    from .report import markdown_table, summarize, write_steps_csv
+    from .sim import GraspPoses, run_sweep
+
+    cfg = load_config(args.config)
+    poses = GraspPoses.load(args.grasps)
+    seeds = range(cfg.sim.seeds if args.seeds is None else args.seeds)
+    if len(seeds) < 1:
+        raise SystemExit("--seeds: must be at least 1")
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    rows = run_sweep(poses, cfg, seeds=seeds, methods=methods, threads=args.threads, progress=True)
+    elapsed = time.perf_counter() - t0
+    summary = summarize(rows)
+    write_steps_csv(out / "steps.csv", rows)
+    table = markdown_table(summary, cfg.sim.steps)
+    (out / "table.md").write_text(
+        f"# Grasp-manifold sweep: {len(poses)} grasp poses, {len(seeds)} seeds, methods {', '.join(methods)}\n\n"
+        + table + f"\nSweep time: {elapsed:.2f} s ({len(rows)} runs).\n")
+    print(table)
+    print(f"sweep: {len(rows)} runs in {elapsed:.2f} s -> {out / 'steps.csv'}, {out / 'table.md'}")
+    if not args.no_figures:
+        for f in all_figures(out, cfg, poses, summary, method=methods[0]):
+            print(f"figure: {f}")
+    return 0

@@ -62,7 +62,7 @@ class SimConfig:
     start_thumb: tuple = (0.0, 0.0, 1.0)
     steps: int = 10000
     command_bound: float = 0.5
-    step_size: float = 0.001
+    step_size: float = 0.0005
     rot_scale: float = 0.10
     position_tolerance: float = 0.010
     orientation_tolerance: float = 0.10

@@ -62,7 +62,7 @@ def _candidates(mug: Mug, cfg: GraspConfig, rng: np.random.Generator):
     return positions, palm_quaternion(normal, thumb), region
 
 
-def standoff_ok(mug: Mug, cfg: GraspConfig, positions: np.ndarray, tol: float = 1e-4) -> np.ndarray:
+def standoff_ok(mug: Mug, cfg: GraspConfig, positions: np.ndarray, tol: float = 1e-6) -> np.ndarray:
     """True where the palm centre lies ``standoff`` (± tol) from the mug and above the table."""
     d = mug.sdf(positions)
     return (np.abs(d - cfg.generator.standoff) <= tol) & (positions[:, 2] >= 0.0)
