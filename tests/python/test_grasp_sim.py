@@ -1,0 +1,115 @@
+"""The grasp-manifold simulation on the shipped set: heuristic, Table I shape, C++ vs Python loop, CLI."""
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from psvf.grasp.config import load_config
+from psvf.grasp.report import summarize
+from psvf.grasp.sim import GraspPoses, commands, reference_run, run_one, run_sweep
+
+CFG = load_config()
+POSES = GraspPoses.load()
+
+
+def expected_subset(p):
+    d = np.linalg.norm(POSES.positions - p, axis=1)
+    k = max(1, int(np.floor(d.min() * CFG.sim.cm_per_unit / 3.0)))
+    return k, np.argsort(d, kind="stable")[:k]
+
+
+@pytest.mark.parametrize("offset", [np.zeros(3), np.array([0.0, 0.2, 0.1]), np.array([0.0, 0.27, -0.1])])
+def test_heuristic_subset_is_floor_d_over_3_nearest(offset):
+    p0, _ = CFG.sim.start_pose()
+    p = p0 + offset
+    k, nearest = expected_subset(p)
+    from psvf import _core
+
+    r = _core.grasp_run(POSES.positions, POSES.quats, p, CFG.sim.start_pose()[1], np.zeros((1, 6)), 0.0)
+    got = np.array(r["first_subset"])
+    assert len(got) == k >= 1
+    d = np.linalg.norm(POSES.positions - p, axis=1)
+    # the picks are the k nearest (ties aside), nearest first
+    np.testing.assert_allclose(np.sort(d[got]), np.sort(d[nearest]), atol=1e-12)
+    assert np.all(np.diff(d[got]) >= -1e-12)
+    assert d[got].max() <= np.delete(d, got).min() + 1e-12
+
+
+def test_start_pose_subset_is_several_poses():
+    p0, _ = CFG.sim.start_pose()
+    k, _ = expected_subset(p0)
+    assert k >= 5  # ~24 cm from the nearest grasp pose
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    rows = run_sweep(POSES, CFG)
+    return rows, summarize(rows)
+
+
+def medians(summary, method):
+    s = sorted((r for r in summary if r["method"] == method), key=lambda r: r["c_tau"])
+    return np.array([r["c_tau"] for r in s]), np.array([r["median"] for r in s])
+
+
+@pytest.mark.parametrize("method", ["greedy", "cone"])
+def test_median_steps_non_decreasing_in_c_tau(sweep, method):
+    _, summary = sweep
+    c, med = medians(summary, method)
+    assert len(c) == 11 and np.isfinite(med[0])
+    assert np.all(np.diff(med) >= 0), med
+
+
+@pytest.mark.parametrize("method", ["greedy", "cone"])
+def test_random_walk_at_c_tau_one_never_converges(sweep, method):
+    rows, _ = sweep
+    at_one = [r for r in rows if r["method"] == method and r["c_tau"] == 1.0]
+    assert len(at_one) == CFG.sim.seeds >= 10
+    assert all(r["steps"] is None for r in at_one)
+
+
+@pytest.mark.parametrize("method", ["greedy", "cone"])
+def test_every_seed_converges_without_residual(sweep, method):
+    rows, _ = sweep
+    at_zero = [r["steps"] for r in rows if r["method"] == method and r["c_tau"] == 0.0]
+    assert all(s is not None and 0 < s < CFG.sim.steps for s in at_zero)
+
+
+@pytest.mark.parametrize("method", ["greedy", "cone"])
+def test_cpp_loop_matches_python_reference(method):
+    cmds = commands(4, 400, CFG.sim.command_bound)
+    ref_steps, ref = reference_run(POSES, 0.3, cmds, CFG, method=method)
+    got = run_one(POSES, 0.3, cfg=CFG, method=method, cmds=cmds)
+    assert got["steps"] == ref_steps
+    tr = got["trajectory"]
+    assert tr.shape == ref.shape
+    np.testing.assert_allclose(tr[:, :3], ref[:, :3], atol=1e-9)
+    np.testing.assert_allclose(np.abs(np.sum(tr[:, 3:] * ref[:, 3:], axis=1)), 1.0, atol=1e-9)
+
+
+def test_converged_run_ends_within_tolerance_of_its_target():
+    r = run_one(POSES, 0.0, seed=1, cfg=CFG)
+    assert r["steps"] is not None
+    from psvf import rotations
+
+    i = r["target"]
+    assert np.linalg.norm(r["position"] - POSES.positions[i]) <= CFG.sim.position_tolerance
+    assert rotations.angle_between(r["quaternion"], POSES.quats[i]) <= CFG.sim.orientation_tolerance
+    assert len(r["trajectory"]) == r["steps"] + 1
+
+
+def test_cli_writes_csv_table_and_figures(tmp_path):
+    out = tmp_path / "grasp"
+    subprocess.run([sys.executable, "-m", "psvf.cli", "grasp-sim", "--seeds", "2", "--out", str(out)],
+                   check=True, capture_output=True, text=True)
+    with open(out / "steps.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {"method", "c_tau", "seed", "steps"} <= set(rows[0])
+    assert len(rows) == 2 * 11 * 2
+    assert all(r["steps"] == "" for r in rows if float(r["c_tau"]) == 1.0)
+    assert all(r["steps"].isdigit() for r in rows if float(r["c_tau"]) == 0.0)
+    assert "paper steps" in (out / "table.md").read_text()
+    for name in ("grasp_set", "grasp_first_step", "grasp_trajectories", "grasp_final_pose", "grasp_steps"):
+        assert (out / f"{name}.png").stat().st_size > 10000
