@@ -98,24 +98,33 @@ GraspRunResult GraspSimulator::run(const Eigen::Vector3d& p0, const Eigen::Quate
     trajectory->col(k).segment<4>(3) = q.coeffs();
   };
   store(0);
+  const double tol2 = params_.position_tolerance * params_.position_tolerance;
   for (int k = 0; k <= n_cmd; ++k) {
-    // converged before command k is applied: k commands were needed
-    const int hit = converged_to(p, q);
-    if (hit >= 0) {
-      res.steps = k;
-      res.target = hit;
-      break;
-    }
-    if (k == n_cmd) break;
     const int m = selector_.select(positions_, p, params_.cm_per_unit);
     const std::vector<int>& idx = selector_.indices();
+    if (m < 1) {
+      res.status = Status::kNonFinite;
+      break;
+    }
+    // converged before command k is applied: k commands were needed. Only when the nearest
+    // grasp pose is within the position tolerance can any be, so the full scan runs only then.
+    if ((positions_.col(idx[0]) - p).squaredNorm() <= tol2) {
+      const int hit = converged_to(p, q);
+      if (hit >= 0) {
+        res.steps = k;
+        res.target = hit;
+        break;
+      }
+    }
+    if (k == n_cmd) break;
     for (int j = 0; j < m; ++j) {
       sel_positions_.col(j) = positions_.col(idx[j]);
       sel_quats_.col(j) = quats_.col(idx[j]);
     }
     auto delta = delta_star_.leftCols(m);
-    fixtures::toward_poses(sel_positions_.leftCols(m), sel_quats_.leftCols(m), p, q, params_.rot_scale, delta);
-    const Status st = fixture_.filter(commands.col(k), delta, v_);
+    Status st = fixtures::toward_poses(sel_positions_.leftCols(m), sel_quats_.leftCols(m), p, q,
+                                       params_.rot_scale, delta);
+    if (st == Status::kOk) st = fixture_.filter(commands.col(k), delta, v_);
     if (st != Status::kOk) {
       res.status = st;
       break;

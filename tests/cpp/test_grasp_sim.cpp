@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -104,11 +105,9 @@ TEST(GraspSim, SweepMatchesSingleRunsOnAnyNumberOfThreads) {
   pos << 0.10, -0.05, 0.0, 0.0, 0.08, 0.12, 0.0, 0.0, 0.05;
   const int seeds = 3, steps = 3000;
   std::vector<double> cmd(static_cast<std::size_t>(seeds) * steps * 6);
-  unsigned s = 12345;
-  for (auto& c : cmd) {
-    s = s * 1103515245u + 12345u;
-    c = ((s >> 8) & 0xFFFF) / 65535.0 - 0.5;
-  }
+  std::mt19937 gen(12345);
+  std::uniform_real_distribution<double> uniform(-0.5, 0.5);
+  for (auto& c : cmd) c = uniform(gen);
   const std::vector<double> cs{0.0, 0.3};
   const std::vector<Method> ms{Method::kGreedy, Method::kCone};
   auto prm = params();
