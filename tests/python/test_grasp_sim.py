@@ -59,7 +59,7 @@ def test_median_steps_non_decreasing_in_c_tau(sweep, method):
     _, summary = sweep
     c, med = medians(summary, method)
     assert len(c) == 11 and np.isfinite(med[0])
-    assert np.all(np.diff(med) >= 0), med
+    assert np.all(med[1:] >= med[:-1]), med  # inf (not converged) ranks above every finite median
 
 
 @pytest.mark.parametrize("method", ["greedy", "cone"])
