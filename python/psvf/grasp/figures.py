@@ -52,16 +52,18 @@ def draw_poses(ax, positions, quats, length: float = 0.015, color="tab:blue", no
 
 
 def draw_hand(ax, position, quat, color="k") -> None:
-    """A sketch of a Barrett Hand: palm square, thumb (finger 3) and fingers 1, 2 pointing along the normal."""
+    """A sketch of an open Barrett Hand: palm square, thumb (finger 3) and fingers 1, 2 (70 mm and 50 mm links)."""
     n, t = palm_axes(quat)
     y = np.cross(n, t)
     p = np.asarray(position)
     h = 0.04
     corners = np.array([p + h * (a * t + b * y) for a, b in ((1, 1), (1, -1), (-1, -1), (-1, 1), (1, 1))])
     ax.plot(corners[:, 0], corners[:, 1], corners[:, 2], color=color, linewidth=1.5)
-    for base, curl in ((p + 0.025 * t, -t), (p - 0.025 * t + 0.025 * y, t), (p - 0.025 * t - 0.025 * y, t)):
-        mid = base + 0.07 * n
-        tip = mid + 0.05 * (0.5 * n + 0.85 * curl)
+    # open hand: proximal links splay out from the palm, distal links turn back in toward the
+    # closing line (thumb on the +thumb side, fingers 1 and 2 on the other)
+    for base, side in ((p + 0.025 * t, t), (p - 0.025 * t + 0.025 * y, -t), (p - 0.025 * t - 0.025 * y, -t)):
+        mid = base + 0.070 * (0.77 * n + 0.64 * side)
+        tip = mid + 0.050 * (0.8 * n - 0.6 * side)
         f = np.stack([base, mid, tip])
         ax.plot(f[:, 0], f[:, 1], f[:, 2], color=color, linewidth=2.0)
 
