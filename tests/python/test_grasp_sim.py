@@ -37,6 +37,16 @@ def test_heuristic_subset_is_floor_d_over_3_nearest(offset):
     assert d[got].max() <= np.delete(d, got).min() + 1e-12
 
 
+def test_heuristic_picks_one_pose_within_3_cm():
+    from psvf import _core
+
+    i = 17
+    p = POSES.positions[i] + np.array([0.004, -0.003, 0.002])  # 5.4 mm from pose i
+    assert expected_subset(p)[0] == 1
+    r = _core.grasp_run(POSES.positions, POSES.quats, p, POSES.quats[i], np.zeros((1, 6)), 0.0)
+    assert r["first_subset"] == [int(np.argmin(np.linalg.norm(POSES.positions - p, axis=1)))]
+
+
 def test_start_pose_subset_is_several_poses():
     p0, _ = CFG.sim.start_pose()
     k, _ = expected_subset(p0)

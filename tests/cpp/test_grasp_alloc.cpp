@@ -1,0 +1,138 @@
+// GraspSimulator::run() — the per-step loop of the grasp simulation — never touches the heap.
+// This binary counts every heap allocation: global operator new, and the C allocator (Eigen
+// allocates with malloc), by interposing glibc's entry points.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <functional>
+#include <new>
+#include <random>
+#include <string>
+
+#include "psvf/grasp_sim.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+}
+
+namespace {
+std::atomic<long> g_count{0};
+std::atomic<bool> g_on{false};
+inline void tick() {
+  if (g_on.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+}
+void* alloc_or_throw(std::size_t size) {
+  tick();
+  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+  tick();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  tick();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  tick();
+  return __libc_realloc(p, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  tick();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  tick();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  tick();
+  void* p = __libc_memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}  // extern "C"
+
+void* operator new(std::size_t size) { return alloc_or_throw(size); }
+void* operator new[](std::size_t size) { return alloc_or_throw(size); }
+void* operator new(std::size_t size, std::align_val_t al) {
+  tick();
+  if (void* p = __libc_memalign(static_cast<std::size_t>(al), size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace {
+
+long count_during(const std::function<void()>& f) {
+  g_count = 0;
+  g_on = true;
+  f();
+  g_on = false;
+  return g_count.load();
+}
+
+TEST(GraspAlloc, CounterSeesEigenAndStdAllocations) {
+  volatile int n = 50;
+  double sink = 0.0;
+  const long c = count_during([&] {
+    Eigen::VectorXd v = Eigen::VectorXd::Ones(n);
+    std::vector<double> w(static_cast<std::size_t>(n), 1.0);
+    sink = v.sum() + w[3];
+  });
+  EXPECT_GE(c, 2);
+  EXPECT_EQ(sink, 51.0);
+}
+
+class GraspRunAllocation : public ::testing::TestWithParam<psvf::Method> {};
+
+TEST_P(GraspRunAllocation, RunNeverAllocates) {
+  // 200 grasp poses on a sphere of radius 0.1 m with random orientations; 4000 random commands
+  // from 0.3 m away, with a trajectory buffer: the whole run must not allocate.
+  const int m = 200, steps = 4000;
+  std::mt19937 gen(3);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(-0.5, 0.5);
+  Eigen::Matrix3Xd pos(3, m);
+  Eigen::Matrix4Xd quat(4, m);
+  for (int i = 0; i < m; ++i) {
+    Eigen::Vector3d d(nd(gen), nd(gen), nd(gen));
+    pos.col(i) = 0.1 * d.normalized();
+    Eigen::Vector4d q(nd(gen), nd(gen), nd(gen), nd(gen));
+    quat.col(i) = q.normalized();
+  }
+  Eigen::MatrixXd cmd(6, steps);
+  for (int k = 0; k < steps; ++k)
+    for (int r = 0; r < 6; ++r) cmd(r, k) = ud(gen);
+  Eigen::MatrixXd traj(7, steps + 1);
+  psvf::grasp::GraspSimParams prm;
+  prm.step_size = 0.001;
+  for (double c : {0.0, 0.5, 1.0}) {
+    psvf::grasp::GraspSimulator sim(pos, quat, prm, GetParam(), c);
+    psvf::grasp::GraspRunResult r;
+    const long n = count_during(
+        [&] { r = sim.run(Eigen::Vector3d(0.3, 0.0, 0.0), Eigen::Quaterniond::Identity(), cmd, &traj); });
+    EXPECT_EQ(n, 0) << "c_tau=" << c;
+    EXPECT_EQ(r.status, psvf::Status::kOk);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, GraspRunAllocation, ::testing::Values(psvf::Method::kGreedy, psvf::Method::kCone),
+                         [](const auto& info) { return std::string(psvf::to_string(info.param)); });
+
+}  // namespace
