@@ -9,6 +9,11 @@ find_library(TINYXML2_LIBRARY NAMES tinyxml2 REQUIRED)
 
 add_library(psvf_robot STATIC
   src/robot_model.cpp
+  src/twist_solver.cpp
+  src/joint_pid.cpp
+  src/arm_sim.cpp
+  src/cartesian_velocity_controller.cpp
+  src/target_positioner.cpp
 )
 add_library(psvf::robot ALIAS psvf_robot)
 set_target_properties(psvf_robot PROPERTIES EXPORT_NAME robot OUTPUT_NAME psvf_robot)
@@ -21,5 +26,11 @@ target_link_libraries(psvf_robot
   PUBLIC psvf_core ${orocos_kdl_LIBRARIES}
   PRIVATE ${KDL_PARSER_LIBRARY} ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY} ${TINYXML2_LIBRARY} $<BUILD_INTERFACE:psvf_warnings>)
 # Where the shipped URDFs live, for the default model lookup.
-target_compile_definitions(psvf_robot PRIVATE PSVF_ROBOTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/hal/robots")
+target_compile_definitions(psvf_robot PRIVATE PSVF_ROBOTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/hal/robots"
+  PSVF_ROBOTS_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/psvf/robots")
 install(TARGETS psvf_robot EXPORT psvfTargets COMPONENT dev ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+# The shipped URDFs: inside the Python package (psvf/robots_data) and under share/psvf/robots.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/hal/robots/ DESTINATION psvf/robots_data COMPONENT python
+  FILES_MATCHING PATTERN "*.urdf")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/hal/robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/psvf/robots COMPONENT dev
+  FILES_MATCHING PATTERN "*.urdf")
