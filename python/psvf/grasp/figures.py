@@ -102,6 +102,7 @@ def figure_grasp_set(path, mug: MugConfig, positions, quats, subset=None, start=
                 ax.plot(*s.T, color="tab:purple", linewidth=0.6, alpha=0.7)
             pts = np.vstack([positions, p0[None]])
     _equal(ax, pts)
+    ax.view_init(elev=15, azim=-80 if subset is None else -60)  # the handle ring seen from its side
     ax.set_title(title or f"{len(positions)} grasp poses: palm centre, normal (red), thumb (green)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
