@@ -123,3 +123,22 @@ def test_cli_writes_csv_table_and_figures(tmp_path):
     assert "paper steps" in (out / "table.md").read_text()
     for name in ("grasp_set", "grasp_first_step", "grasp_trajectories", "grasp_final_pose", "grasp_steps"):
         assert (out / f"{name}.png").stat().st_size > 10000
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(positions=np.zeros((4, 2))), "positions"),
+    (dict(quats=np.zeros((3, 4))), "quats"),
+    (dict(commands=np.zeros((10, 5))), "commands"),
+    (dict(c_tau=1.5), "c_tau"),
+    (dict(method="newton"), "newton"),
+    (dict(step_size=0.0), "step_size"),
+    (dict(q0=np.zeros(4)), "q0"),
+])
+def test_bindings_raise_value_error_naming_the_argument(kwargs, match):
+    from psvf import _core
+
+    args = dict(positions=POSES.positions[:4], quats=POSES.quats[:4], p0=np.zeros(3), q0=np.array([0, 0, 0, 1.0]),
+                commands=np.zeros((10, 6)), c_tau=0.0)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        _core.grasp_run(**args)
