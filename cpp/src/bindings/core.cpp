@@ -78,17 +78,8 @@ CArray vector_arg(py::handle h, const char* name, py::ssize_t n) {
   return a;
 }
 
-/// (n, m) float64 matrix in column-major order, finite; n < 0: any number of rows.
-FArray fixture_matrix(py::handle h, const char* name, py::ssize_t n) {
-  FArray a = as_array<FArray>(h, name);
-  if (a.ndim() != 2 || (n >= 0 && a.shape(0) != n)) {
-    std::ostringstream s;
-    s << name << ": expected shape (" << (n >= 0 ? std::to_string(n) : std::string("n"))
-      << ", m), one fixture vector per column, got " << shape_str(a);
-    if (a.ndim() == 2 && n >= 0 && a.shape(1) == n) s << " (is it transposed?)";
-    fail(s.str());
-  }
-  // finiteness in column-major order, reported as (row, column)
+/// Throws naming the first non-finite entry (row, column) of a column-major (rows, cols) array.
+void require_finite_matrix(const FArray& a, const char* name) {
   const double* p = a.data();
   for (py::ssize_t j = 0; j < a.shape(1); ++j)
     for (py::ssize_t i = 0; i < a.shape(0); ++i)
@@ -98,6 +89,20 @@ FArray fixture_matrix(py::handle h, const char* name, py::ssize_t n) {
           << ", column " << j;
         fail(s.str());
       }
+}
+
+/// (n, m) float64 matrix in column-major order, finite (unless check_finite is false, for the
+/// per-tick calls, which detect non-finite input themselves); n < 0: any number of rows.
+FArray fixture_matrix(py::handle h, const char* name, py::ssize_t n, bool check_finite = true) {
+  FArray a = as_array<FArray>(h, name);
+  if (a.ndim() != 2 || (n >= 0 && a.shape(0) != n)) {
+    std::ostringstream s;
+    s << name << ": expected shape (" << (n >= 0 ? std::to_string(n) : std::string("n"))
+      << ", m), one fixture vector per column, got " << shape_str(a);
+    if (a.ndim() == 2 && n >= 0 && a.shape(1) == n) s << " (is it transposed?)";
+    fail(s.str());
+  }
+  if (check_finite) require_finite_matrix(a, name);
   return a;
 }
 
@@ -151,6 +156,16 @@ double scalar_arg(py::handle h, const char* name) {
 void check_status(Status st, const char* context) {
   if (st == Status::kOk) return;
   fail(std::string(context) + ": " + to_string(st));
+}
+
+/// (m, 4) quaternion rows (x, y, z, w), none of them zero.
+CArray quat_rows_arg(py::handle h, const char* name) {
+  CArray a = rows_arg(h, name, 4, "quaternions (x, y, z, w)");
+  const double* p = a.data();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    if (!(Eigen::Map<const Eigen::Vector4d>(p + 4 * i).norm() > 1e-12))
+      fail(std::string(name) + ": the quaternion in row " + std::to_string(i) + " is zero");
+  return a;
 }
 
 Eigen::Quaterniond quat_arg(py::handle h, const char* name) {
@@ -210,7 +225,7 @@ void set_fixture_c_tau(PositiveSpanFixture& f, py::handle c_tau) {
 }
 
 FArray checked_delta(PositiveSpanFixture& f, py::handle delta_star) {
-  FArray d = fixture_matrix(delta_star, "delta_star", f.n());
+  FArray d = fixture_matrix(delta_star, "delta_star", f.n(), false);
   if (d.shape(1) > f.capacity())
     fail("delta_star: " + std::to_string(d.shape(1)) +
          " fixture vectors exceed the capacity " + std::to_string(f.capacity()) +
@@ -228,6 +243,7 @@ py::array_t<double> fixture_filter(PositiveSpanFixture& f, py::handle phi, py::h
     py::gil_scoped_release release;
     st = f.filter(vmap(p), mmap(d), v);
   }
+  if (st == Status::kNonFinite) require_finite_matrix(d, "delta_star");  // names the entry
   check_status(st, "filter");
   return out;
 }
@@ -254,6 +270,7 @@ py::array_t<double> fixture_filter_batch(PositiveSpanFixture& f, py::handle phis
       st = f.filter(Eigen::Map<const Eigen::VectorXd>(in + i * n, n), dm, v);
     }
   }
+  if (st == Status::kNonFinite) require_finite_matrix(d, "delta_star");
   check_status(st, "filter_batch");
   return out;
 }
@@ -423,7 +440,7 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
         return out;
       }, py::arg("points"), py::arg("p"));
   m.def("toward_orientations", [](py::handle quats, py::handle q) {
-        CArray qs = rows_arg(quats, "quats", 4, "quaternions (x, y, z, w)");
+        CArray qs = quat_rows_arg(quats, "quats");
         const Index mm = qs.shape(0);
         auto out = mat6_out(mm);
         Eigen::Map<Eigen::MatrixXd> o(out.mutable_data(), 6, mm);
@@ -433,7 +450,7 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
       }, py::arg("quats"), py::arg("q"));
   m.def("toward_poses", [](py::handle points, py::handle quats, py::handle p, py::handle q, double rot_scale) {
         CArray pts = rows_arg(points, "points", 3, "positions");
-        CArray qs = rows_arg(quats, "quats", 4, "quaternions (x, y, z, w)");
+        CArray qs = quat_rows_arg(quats, "quats");
         if (pts.shape(0) != qs.shape(0))
           fail("quats: expected one quaternion per point (" + std::to_string(pts.shape(0)) + "), got " + shape_str(qs));
         if (!std::isfinite(rot_scale) || rot_scale < 0.0)
