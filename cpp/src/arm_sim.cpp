@@ -53,6 +53,7 @@ ArmSim::ArmSim(const RobotModel& model, double dt, const ArmSimOptions& options)
   }
   opt_.damping = option_or(options.damping, model.damping(), "damping", n_);
   opt_.friction = option_or(options.friction, model.friction(), "friction", n_);
+  opt_.armature = option_or(options.armature, model.armature(), "armature", n_);
   q_ = q_.cwiseMax(model.q_min()).cwiseMin(model.q_max());
 }
 
@@ -85,7 +86,7 @@ Status ArmSim::step(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept {
     const double fc = opt_.friction(i);
     const double b = opt_.damping(i);
     rhs_(i) = dt_ * (tau_(i) - kbias_(i) - b * qd_(i) - fc * th);
-    A_(i, i) += dt_ * (b + fc / vf * (1.0 - th * th));
+    A_(i, i) += opt_.armature(i) + dt_ * (b + fc / vf * (1.0 - th * th));
   }
   llt_.compute(A_);
   llt_.solveInPlace(rhs_);  // rhs_ = Δqd

@@ -4,12 +4,12 @@
 namespace psvf {
 
 CartesianVelocityController::CartesianVelocityController(const RobotModel& model, const JointPidGains& gains,
-                                                         double dt, const std::string& frame,
+                                                         const std::string& frame,
                                                          const TwistSolverOptions& solver_options,
-                                                         bool gravity_compensation)
+                                                         const JointPidOptions& pid_options)
     : model_(model),
       solver_(model, frame, solver_options),
-      pid_(model, gains, dt, gravity_compensation),
+      pid_(model, gains, pid_options),
       qd_cmd_(Eigen::VectorXd::Zero(model.n_joints())),
       tau_(Eigen::VectorXd::Zero(model.n_joints())) {}
 

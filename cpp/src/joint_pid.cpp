@@ -6,7 +6,9 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include <kdl/chaindynparam.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 
 namespace psvf {
@@ -37,20 +39,28 @@ JointPidGains JointPidGains::from_model(const RobotModel& model, double bandwidt
   KDL::ChainDynParam dyn(model.chain(), KDL::Vector(0, 0, -9.81));
   KDL::JntArray q(n);
   KDL::JntSpaceInertiaMatrix M(n);
-  Eigen::VectorXd inertia = Eigen::VectorXd::Constant(n, 1e-6);
+  constexpr int kSamples = 65;
+  Eigen::MatrixXd diag(n, kSamples);
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int s = 0; s < 64; ++s) {
+  for (int s = 0; s < kSamples; ++s) {
     for (int i = 0; i < n; ++i) {
       double lo = model.q_min()(i), hi = model.q_max()(i);
       if (!std::isfinite(lo) || !std::isfinite(hi)) {
         lo = -M_PI;
         hi = M_PI;
       }
-      q(i) = s == 0 ? std::clamp(0.0, lo, hi) : lo + (hi - lo) * u(rng);
+      q(i) = lo + (hi - lo) * u(rng);
     }
     dyn.JntToMass(q, M);
-    for (int i = 0; i < n; ++i) inertia(i) = std::max(inertia(i), M(i, i));
+    for (int i = 0; i < n; ++i) diag(i, s) = M(i, i) + model.armature()(i);
+  }
+  Eigen::VectorXd inertia(n);
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> row(kSamples);
+    for (int s = 0; s < kSamples; ++s) row[s] = diag(i, s);
+    std::nth_element(row.begin(), row.begin() + kSamples / 2, row.end());
+    inertia(i) = std::max(row[kSamples / 2], 1e-6);
   }
   const double w = 2.0 * M_PI * bandwidth_hz;
   JointPidGains g;
@@ -61,24 +71,42 @@ JointPidGains JointPidGains::from_model(const RobotModel& model, double bandwidt
   return g;
 }
 
-JointPid::JointPid(const RobotModel& model, const JointPidGains& gains, double dt, bool gravity_compensation,
-                   const Eigen::Vector3d& gravity)
+JointPid::JointPid(const RobotModel& model, const JointPidGains& gains, const JointPidOptions& options)
     : model_(model),
-      dt_(dt),
-      gravity_compensation_(gravity_compensation),
+      opt_(options),
       n_(model.n_joints()),
-      dyn_(model.chain(), KDL::Vector(gravity.x(), gravity.y(), gravity.z())),
+      rne_(model.chain(), options.gravity_compensation
+                              ? KDL::Vector(options.gravity.x(), options.gravity.y(), options.gravity.z())
+                              : KDL::Vector::Zero()),
+      rne_gravity_(model.chain(), KDL::Vector(options.gravity.x(), options.gravity.y(), options.gravity.z())),
       kq_(model.n_joints()),
-      kg_(model.n_joints()),
+      kqd_(model.n_joints()),
+      kqdd_(model.n_joints()),
+      kzero_(model.n_joints()),
+      kout_(model.n_joints()),
+      wrenches_(model.chain().getNrOfSegments(), KDL::Wrench::Zero()),
       q_ref_(Eigen::VectorXd::Zero(model.n_joints())),
       qd_ref_(Eigen::VectorXd::Zero(model.n_joints())),
+      qdd_ref_(Eigen::VectorXd::Zero(model.n_joints())),
       integral_(Eigen::VectorXd::Zero(model.n_joints())),
       g_(Eigen::VectorXd::Zero(model.n_joints())),
       saturated_(Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(model.n_joints(), false)) {
-  if (!(std::isfinite(dt) && dt > 0.0)) {
-    throw std::invalid_argument("JointPid: dt must be > 0 s, got " + std::to_string(dt));
+  if (!(std::isfinite(opt_.dt) && opt_.dt > 0.0)) {
+    throw std::invalid_argument("JointPid: dt must be > 0 s, got " + std::to_string(opt_.dt));
   }
-  if (!gravity.allFinite()) throw std::invalid_argument("JointPid: gravity must be finite");
+  if (!opt_.gravity.allFinite()) throw std::invalid_argument("JointPid: gravity must be finite");
+  if (!(std::isfinite(opt_.reference_time_constant) && opt_.reference_time_constant >= 0.0)) {
+    throw std::invalid_argument("JointPid: reference_time_constant must be >= 0 s, got " +
+                                std::to_string(opt_.reference_time_constant));
+  }
+  if (!(std::isfinite(opt_.friction_velocity) && opt_.friction_velocity > 0.0)) {
+    throw std::invalid_argument("JointPid: friction_velocity must be > 0 rad/s, got " +
+                                std::to_string(opt_.friction_velocity));
+  }
+  if (!(std::isfinite(opt_.max_tracking_error) && opt_.max_tracking_error > 0.0)) {
+    throw std::invalid_argument("JointPid: max_tracking_error must be > 0 rad, got " +
+                                std::to_string(opt_.max_tracking_error));
+  }
   set_gains(gains);
 }
 
@@ -94,6 +122,7 @@ void JointPid::reset(const Eigen::Ref<const Eigen::VectorXd>& q) {
   model_.check_joint_vector(q, "q");
   q_ref_ = q.cwiseMax(model_.q_min()).cwiseMin(model_.q_max());
   qd_ref_.setZero();
+  qdd_ref_.setZero();
   integral_.setZero();
   started_ = true;
 }
@@ -104,8 +133,8 @@ Status JointPid::gravity_torque(const Eigen::Ref<const Eigen::VectorXd>& q, Eige
   if (q.size() != n_) return Status::kBadShape;
   if (!q.allFinite()) return Status::kNonFinite;
   kq_.data = q;
-  dyn_.JntToGravity(kq_, kg_);
-  g = kg_.data;
+  rne_gravity_.CartToJnt(kq_, kzero_, kzero_, wrenches_, kout_);
+  g = kout_.data;
   return Status::kOk;
 }
 
@@ -118,22 +147,19 @@ Status JointPid::update(const Eigen::Ref<const Eigen::VectorXd>& qd_cmd, const E
   const bool cmd_ok = qd_cmd.allFinite();
   if (!started_) {
     q_ref_ = q.cwiseMax(model_.q_min()).cwiseMin(model_.q_max());
+    qd_ref_.setZero();
     integral_.setZero();
     started_ = true;
   }
-  if (gravity_compensation_) {
-    kq_.data = q;
-    dyn_.JntToGravity(kq_, kg_);
-    g_ = kg_.data;
-  } else {
-    g_.setZero();
-  }
+  const double dt = opt_.dt;
+  const double alpha = dt / (opt_.reference_time_constant + dt);
   const Eigen::VectorXd& qmin = model_.q_min();
   const Eigen::VectorXd& qmax = model_.q_max();
-  const Eigen::VectorXd& tmax = model_.tau_max();
+  // 1. reference: filtered velocity, its acceleration, integrated and limited position
   for (int i = 0; i < n_; ++i) {
-    double v = cmd_ok ? qd_cmd(i) : 0.0;
-    double r = q_ref_(i) + v * dt_;
+    const double cmd = cmd_ok ? qd_cmd(i) : 0.0;
+    double v = qd_ref_(i) + alpha * (cmd - qd_ref_(i));
+    double r = q_ref_(i) + v * dt;
     if (r >= qmax(i)) {
       r = qmax(i);
       if (v > 0.0) v = 0.0;
@@ -142,14 +168,39 @@ Status JointPid::update(const Eigen::Ref<const Eigen::VectorXd>& qd_cmd, const E
       if (v < 0.0) v = 0.0;
     }
     // Do not let the setpoint run away from a blocked or lagging arm.
-    r = std::clamp(r, q(i) - max_tracking_error, q(i) + max_tracking_error);
+    r = std::clamp(r, q(i) - opt_.max_tracking_error, q(i) + opt_.max_tracking_error);
+    qdd_ref_(i) = opt_.reference_time_constant > 0.0 ? (v - qd_ref_(i)) / dt : 0.0;
     q_ref_(i) = r;
     qd_ref_(i) = v;
-    const double e = r - q(i);
-    const double ed = v - qd(i);
+  }
+  // 2. model torque: gravity, plus inverse dynamics of the reference
+  kq_.data = q;
+  if (opt_.feedforward) {
+    kqd_.data = qd_ref_;
+    kqdd_.data = qdd_ref_;
+    rne_.CartToJnt(kq_, kqd_, kqdd_, wrenches_, kout_);
+    g_ = kout_.data;
+    g_.array() += model_.armature().array() * qdd_ref_.array();
+    if (opt_.friction_feedforward) {
+      for (int i = 0; i < n_; ++i) {
+        g_(i) += model_.damping()(i) * qd_ref_(i) +
+                 model_.friction()(i) * std::tanh(qd_ref_(i) / opt_.friction_velocity);
+      }
+    }
+  } else if (opt_.gravity_compensation) {
+    rne_.CartToJnt(kq_, kzero_, kzero_, wrenches_, kout_);
+    g_ = kout_.data;
+  } else {
+    g_.setZero();
+  }
+  // 3. PID with conditional integration and torque limits
+  const Eigen::VectorXd& tmax = model_.tau_max();
+  for (int i = 0; i < n_; ++i) {
+    const double e = q_ref_(i) - q(i);
+    const double ed = qd_ref_(i) - qd(i);
     const double ilim = gains_.i_limit(i);
-    const double i_new = std::clamp(integral_(i) + gains_.ki(i) * e * dt_, -ilim, ilim);
-    double t = g_(i) + gains_.kp(i) * e + gains_.kd(i) * ed + i_new;
+    const double i_new = std::clamp(integral_(i) + gains_.ki(i) * e * dt, -ilim, ilim);
+    const double t = g_(i) + gains_.kp(i) * e + gains_.kd(i) * ed + i_new;
     const bool sat_hi = t > tmax(i), sat_lo = t < -tmax(i);
     saturated_(i) = sat_hi || sat_lo;
     // Conditional integration: keep the new integral unless it pushes further into saturation.

@@ -9,8 +9,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <map>
+
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #ifndef PSVF_ROBOTS_SOURCE_DIR
@@ -105,6 +108,26 @@ void RobotModel::load(const std::string& xml, const std::string& tip_in, const s
   tau_max_.resize(n_);
   damping_.setZero(n_);
   friction_.setZero(n_);
+  armature_.setZero(n_);
+  // psvf extension: <joint><dynamics armature="..."/></joint> (urdfdom ignores the attribute).
+  std::map<std::string, double> armature_by_joint;
+  {
+    tinyxml2::XMLDocument doc;
+    if (doc.Parse(xml.c_str()) == tinyxml2::XML_SUCCESS && doc.FirstChildElement("robot")) {
+      for (auto* je = doc.FirstChildElement("robot")->FirstChildElement("joint"); je;
+           je = je->NextSiblingElement("joint")) {
+        const auto* dyn = je->FirstChildElement("dynamics");
+        double a = 0.0;
+        if (je->Attribute("name") && dyn && dyn->QueryDoubleAttribute("armature", &a) == tinyxml2::XML_SUCCESS) {
+          if (!(std::isfinite(a) && a >= 0.0)) {
+            throw std::invalid_argument("RobotModel: joint '" + std::string(je->Attribute("name")) + "' of " + where +
+                                        " has a negative or non-finite armature");
+          }
+          armature_by_joint[je->Attribute("name")] = a;
+        }
+      }
+    }
+  }
   joint_names_.clear();
   frame_names_.assign(1, base);
   const double inf = std::numeric_limits<double>::infinity();
@@ -145,6 +168,7 @@ void RobotModel::load(const std::string& xml, const std::string& tip_in, const s
       damping_[j] = uj->dynamics->damping;
       friction_[j] = uj->dynamics->friction;
     }
+    if (auto it = armature_by_joint.find(jname); it != armature_by_joint.end()) armature_[j] = it->second;
     ++j;
   }
 }

@@ -3,8 +3,9 @@
      Kinematics (joint origins, axes, position and velocity limits): DENSO's published description,
      DENSORobot/denso_robot_ros, denso_robot_descriptions/vs060_description/vs060.urdf.
      That description carries placeholder inertias (1 kg, 1 kg m^2) and efforts (1); the masses,
-     inertias (solid cylinders along each link), torque limits, damping and friction here are psvf
-     estimates (total arm mass about 24 kg plus the target).
+     inertias (solid cylinders along each link), torque limits, damping, friction and armature
+     (reflected rotor inertia, psvf extension attribute of <dynamics>) here are psvf estimates
+     (total arm mass about 24 kg plus the target).
      Target: a cylinder (radius 0.03 m, length 0.20 m, 0.4 kg) held on the flange by a 0.05 m stem,
      its axis along the flange z axis; frame `target` is at the cylinder's centre, z along its axis. -->
 <robot name="vs060">
@@ -15,7 +16,7 @@
     <origin xyz="0 0 0.1815" rpy="0 0 0"/>
     <axis xyz="0 0 1.0"/>
     <limit lower="-2.96706" upper="2.96706" effort="70.0" velocity="3.92699081698724"/>
-    <dynamics damping="2.0" friction="1.0"/>
+    <dynamics damping="2.0" friction="1.0" armature="0.2"/>
   </joint>
   <link name="J1">
     <inertial>
@@ -30,7 +31,7 @@
     <origin xyz="0 0 0.1635" rpy="0 0 0"/>
     <axis xyz="0 1.0 0"/>
     <limit lower="-2.094395" upper="2.094395" effort="70.0" velocity="2.61799387799149"/>
-    <dynamics damping="2.0" friction="1.0"/>
+    <dynamics damping="2.0" friction="1.0" armature="0.2"/>
   </joint>
   <link name="J2">
     <inertial>
@@ -45,7 +46,7 @@
     <origin xyz="0 0 0.305" rpy="0 0 0"/>
     <axis xyz="0 1.0 0"/>
     <limit lower="-2.181662" upper="2.70526" effort="40.0" velocity="2.85832571599111"/>
-    <dynamics damping="1.0" friction="0.5"/>
+    <dynamics damping="1.0" friction="0.5" armature="0.06"/>
   </joint>
   <link name="J3">
     <inertial>
@@ -60,7 +61,7 @@
     <origin xyz="-0.01 0 0.1645" rpy="0 0 0"/>
     <axis xyz="0 0 1.0"/>
     <limit lower="-4.712389" upper="4.712389" effort="15.0" velocity="3.92699081698724"/>
-    <dynamics damping="0.3" friction="0.2"/>
+    <dynamics damping="0.3" friction="0.2" armature="0.01"/>
   </joint>
   <link name="J4">
     <inertial>
@@ -75,7 +76,7 @@
     <origin xyz="0 0 0.1355" rpy="0 0 0"/>
     <axis xyz="0 1.0 0"/>
     <limit lower="-2.094395" upper="2.094395" effort="15.0" velocity="3.02168853397778"/>
-    <dynamics damping="0.3" friction="0.2"/>
+    <dynamics damping="0.3" friction="0.2" armature="0.01"/>
   </joint>
   <link name="J5">
     <inertial>
@@ -90,7 +91,7 @@
     <origin xyz="0 0 0.07" rpy="0 0 0"/>
     <axis xyz="0 0 1.0"/>
     <limit lower="-6.283185" upper="6.283185" effort="8.0" velocity="6.28318530717959"/>
-    <dynamics damping="0.1" friction="0.1"/>
+    <dynamics damping="0.1" friction="0.1" armature="0.005"/>
   </joint>
   <link name="J6">
     <inertial>

@@ -20,13 +20,15 @@ struct ArmSimOptions {
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);  ///< base frame, m/s²
   Eigen::VectorXd damping;   ///< viscous damping B (n), N·m·s/rad; empty: URDF <dynamics damping>
   Eigen::VectorXd friction;  ///< Coulomb friction F_c (n), N·m; empty: URDF <dynamics friction>
+  Eigen::VectorXd armature;  ///< reflected rotor inertia (n), kg·m², added to diag(M); empty: URDF
   double friction_velocity = 0.01;  ///< v_f, rad/s: width of the tanh friction smoothing
   bool hard_stops = true;           ///< clamp q to [q_min, q_max] and stop motion into the limit
   bool clip_torque = true;          ///< clip the applied τ to ±tau_max (actuator saturation)
 };
 
 /// Forward dynamics of the arm. Each step(τ) of length dt:
-///   b = C(q, q̇) q̇ + g(q)   (KDL recursive Newton–Euler with q̈ = 0),  M = M(q) (KDL ChainDynParam),
+///   b = C(q, q̇) q̇ + g(q)   (KDL recursive Newton–Euler with q̈ = 0),
+///   M = M(q) (KDL ChainDynParam) + diag(armature),
 ///   D = B + diag(F_c / v_f · sech²(q̇ / v_f))   (friction linearised, treated implicitly),
 ///   (M + dt D) Δq̇ = dt (τ − b − B q̇ − F_c tanh(q̇ / v_f)),  q̇ ← q̇ + Δq̇,  q ← q + dt q̇,
 /// then hard stops. Stable at 1–2 kHz for the WAM and DENSO models. step() never allocates or throws.

@@ -19,12 +19,11 @@ namespace psvf {
 class CartesianVelocityController {
  public:
   /// \param model the arm (must outlive this). \param gains joint PID gains (n each).
-  /// \param dt control period, s (WAM: 0.002). \param frame controlled frame (default: tip).
-  /// \param solver_options TwistSolver tuning. \param gravity_compensation add g(q).
-  /// \throws std::invalid_argument for an unknown frame or bad gains/dt.
-  CartesianVelocityController(const RobotModel& model, const JointPidGains& gains, double dt = 0.002,
-                              const std::string& frame = "", const TwistSolverOptions& solver_options = {},
-                              bool gravity_compensation = true);
+  /// \param frame controlled frame (default: tip). \param solver_options TwistSolver tuning.
+  /// \param pid_options control period (WAM: 0.002 s), gravity compensation, feedforward, filter.
+  /// \throws std::invalid_argument for an unknown frame or bad gains/options.
+  CartesianVelocityController(const RobotModel& model, const JointPidGains& gains, const std::string& frame = "",
+                              const TwistSolverOptions& solver_options = {}, const JointPidOptions& pid_options = {});
 
   /// One control period. \param twist (6) commanded [v; ω] of the frame, m/s and rad/s, base frame.
   /// \param q (n) measured joint positions, rad. \param qd (n) measured joint velocities, rad/s.

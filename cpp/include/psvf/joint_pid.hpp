@@ -1,9 +1,10 @@
 #pragma once
 /// \file joint_pid.hpp
 /// Joint-space PID with a setpoint integrated from a commanded joint velocity, integral anti-windup,
-/// torque limits and model-based gravity compensation (KDL ChainDynParam, i.e. recursive Newton–Euler).
+/// torque limits and model-based gravity compensation plus inverse-dynamics feedforward (KDL recursive
+/// Newton–Euler).
 #include <Eigen/Core>
-#include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/jntarray.hpp>
 
 #include "psvf/robot_model.hpp"
@@ -18,29 +19,50 @@ struct JointPidGains {
   Eigen::VectorXd kd;       ///< derivative (on the velocity error), N·m·s/rad
   Eigen::VectorXd i_limit;  ///< bound on |integral term|, N·m (anti-windup)
 
-  /// Gains that make each joint, seen as a single inertia, a critically damped (damping_ratio = 1)
-  /// second-order system of the given bandwidth: kp = I ω², kd = 2 ζ I ω, ki = kp ω / 10, where I is
-  /// the largest diagonal entry of the joint-space inertia matrix over a fixed set of configurations
-  /// within the joint limits. i_limit is 10 % of the model's torque limit.
+  /// Gains that make each joint, seen as a single inertia I, a second-order system of bandwidth ω and
+  /// damping ratio ζ: kp = I ω², kd = 2 ζ I ω, ki = kp ω / 10, where I is the median over 65 fixed
+  /// (seeded) configurations within the joint limits of the diagonal entry of the joint-space inertia
+  /// plus the joint's armature. i_limit is 10 % of the model's torque limit. The WAM default (5 Hz) keeps
+  /// the 500 Hz loop stable over the workspace (max eigenvalue of dt·M(q)⁻¹K_d below 0.7 there).
   /// \param bandwidth_hz ω / 2π, Hz (> 0). \param damping_ratio ζ (> 0).
-  static JointPidGains from_model(const RobotModel& model, double bandwidth_hz = 8.0, double damping_ratio = 1.0);
+  static JointPidGains from_model(const RobotModel& model, double bandwidth_hz = 5.0, double damping_ratio = 1.0);
+};
+
+/// Options of JointPid.
+struct JointPidOptions {
+  double dt = 0.002;                 ///< control period, s (the WAM's loop: 500 Hz)
+  bool gravity_compensation = true;  ///< add g(q) from the URDF inertias
+  /// Add the inverse-dynamics torque of the velocity reference, M(q) q̈_ref + C(q, q̇_ref) q̇_ref
+  /// (+ armature · q̈_ref), so that all joints follow the reference together instead of each at the
+  /// pace of its own feedback loop.
+  bool feedforward = true;
+  /// With feedforward: also add the model's joint friction at the reference velocity,
+  /// B q̇_ref + F_c tanh(q̇_ref / friction_velocity) (URDF <dynamics damping friction>).
+  bool friction_feedforward = true;
+  double friction_velocity = 0.01;  ///< rad/s, smoothing of the Coulomb term (as in ArmSim)
+  /// τ_f, s: first-order filter of the commanded joint velocity that gives the reference a finite
+  /// acceleration (0: no filter and no acceleration feedforward).
+  double reference_time_constant = 0.01;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);  ///< base frame, m/s²
+  double max_tracking_error = 0.3;   ///< largest |q_ref − q| kept, rad
 };
 
 /// Joint PID at a fixed rate (the WAM's own loop runs at 500 Hz). Each update():
-///   qd_ref = qd_cmd (zero for joints whose setpoint sits at a position limit),
-///   q_ref ← clamp(q_ref + qd_ref·dt, q_min, q_max), kept within max_tracking_error of q,
-///   e = q_ref − q,  ė = qd_ref − qd,
-///   τ = g(q) + kp e + kd ė + I,  I ← clamp(I + ki e dt, ±i_limit) unless τ saturates in the
-///   direction of e (conditional integration), τ ← clamp(τ, ±tau_max).
+///   q̇_ref ← q̇_ref + dt/(τ_f + dt) (q̇_cmd − q̇_ref),  q̈_ref = Δq̇_ref / dt
+///     (q̇_ref = 0 for joints whose setpoint sits at a position limit),
+///   q_ref ← clamp(q_ref + q̇_ref dt, q_min, q_max), kept within max_tracking_error of q,
+///   e = q_ref − q,  ė = q̇_ref − q̇,
+///   τ = ID(q, q̇_ref, q̈_ref) + kp e + kd ė + I,
+///     ID = g(q) [+ M q̈_ref + C q̇_ref + armature q̈_ref [+ B q̇_ref + F_c tanh(q̇_ref / v_f)]],
+///   I ← clamp(I + ki e dt, ±i_limit) unless τ saturates in the direction of e (conditional
+///   integration),  τ ← clamp(τ, ±tau_max).
 /// update() never allocates or throws.
 class JointPid {
  public:
   /// \param model the arm (must outlive this). \param gains per-joint gains (n each, ≥ 0).
-  /// \param dt control period, s (> 0). \param gravity_compensation add g(q) from the URDF inertias.
-  /// \param gravity gravity vector in the base frame, m/s².
-  /// \throws std::invalid_argument for wrong gain sizes or negative/non-finite values.
-  JointPid(const RobotModel& model, const JointPidGains& gains, double dt = 0.002,
-           bool gravity_compensation = true, const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
+  /// \param options period, gravity compensation, feedforward, reference filter.
+  /// \throws std::invalid_argument for wrong gain sizes, negative/non-finite values or a bad dt.
+  JointPid(const RobotModel& model, const JointPidGains& gains, const JointPidOptions& options = {});
 
   /// Sets the setpoint to q and clears the integral. \throws std::invalid_argument on a bad q.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q);
@@ -60,31 +82,32 @@ class JointPid {
   const Eigen::VectorXd& setpoint() const noexcept { return q_ref_; }
   /// Joint velocity reference of the last update (n), rad/s.
   const Eigen::VectorXd& velocity_setpoint() const noexcept { return qd_ref_; }
+  /// Joint acceleration reference of the last update (n), rad/s².
+  const Eigen::VectorXd& acceleration_setpoint() const noexcept { return qdd_ref_; }
+  /// Model torque of the last update (n), N·m: g(q), plus the inverse-dynamics feedforward if enabled.
+  const Eigen::VectorXd& last_model_torque() const noexcept { return g_; }
   /// Integral term I (n), N·m.
   const Eigen::VectorXd& integral() const noexcept { return integral_; }
-  /// Gravity torque of the last update (n), N·m.
-  const Eigen::VectorXd& last_gravity() const noexcept { return g_; }
   /// Whether each joint's torque was clipped at the last update.
   const Eigen::Array<bool, Eigen::Dynamic, 1>& saturated() const noexcept { return saturated_; }
   const JointPidGains& gains() const noexcept { return gains_; }
   /// Replaces the gains (same validation as the constructor).
   void set_gains(const JointPidGains& gains);
-  double dt() const noexcept { return dt_; }
-  /// Largest |q_ref − q| kept, rad (default 0.3); the setpoint is pulled back when the arm lags.
-  double max_tracking_error = 0.3;
-  bool gravity_compensation() const noexcept { return gravity_compensation_; }
+  double dt() const noexcept { return opt_.dt; }
+  const JointPidOptions& options() const noexcept { return opt_; }
   const RobotModel& model() const noexcept { return model_; }
 
  private:
   const RobotModel& model_;
   JointPidGains gains_;
-  double dt_;
-  bool gravity_compensation_;
+  JointPidOptions opt_;
   int n_;
   bool started_ = false;
-  KDL::ChainDynParam dyn_;
-  KDL::JntArray kq_, kg_;
-  Eigen::VectorXd q_ref_, qd_ref_, integral_, g_;
+  KDL::ChainIdSolver_RNE rne_;          // with the configured gravity (or none)
+  KDL::ChainIdSolver_RNE rne_gravity_;  // always with gravity, for gravity_torque()
+  KDL::JntArray kq_, kqd_, kqdd_, kzero_, kout_;
+  KDL::Wrenches wrenches_;
+  Eigen::VectorXd q_ref_, qd_ref_, qdd_ref_, integral_, g_;
   Eigen::Array<bool, Eigen::Dynamic, 1> saturated_;
 };
 

@@ -72,6 +72,9 @@ class RobotModel {
   const Eigen::VectorXd& damping() const noexcept { return damping_; }
   /// Coulomb joint friction (n), N·m, from <dynamics friction>.
   const Eigen::VectorXd& friction() const noexcept { return friction_; }
+  /// Reflected motor (rotor) inertia (n), kg·m², from the psvf extension attribute
+  /// <dynamics armature="..."/> (0 when absent); added to the diagonal of the joint-space inertia.
+  const Eigen::VectorXd& armature() const noexcept { return armature_; }
 
   /// The KDL chain base → tip (inertias from the URDF).
   const KDL::Chain& chain() const noexcept { return *chain_; }
@@ -99,7 +102,7 @@ class RobotModel {
   int n_ = 0;
   std::vector<std::string> joint_names_;
   std::vector<std::string> frame_names_;
-  Eigen::VectorXd q_min_, q_max_, qd_max_, tau_max_, damping_, friction_;
+  Eigen::VectorXd q_min_, q_max_, qd_max_, tau_max_, damping_, friction_, armature_;
 };
 
 /// Preallocated KDL solvers for one RobotModel: forward kinematics and Jacobians at any frame, per

@@ -58,6 +58,7 @@ URDF or an unknown frame.)doc")
       .def_property_readonly("tau_max", &RobotModel::tau_max, "Joint torque limits (n,), N m.")
       .def_property_readonly("damping", &RobotModel::damping, "Viscous joint damping (n,), N m s/rad.")
       .def_property_readonly("friction", &RobotModel::friction, "Coulomb joint friction (n,), N m.")
+      .def_property_readonly("armature", &RobotModel::armature, "Reflected rotor inertia (n,), kg m^2.")
       .def("frame_index", &RobotModel::frame_index, py::arg("frame"), "Index of a frame in frame_names.")
       .def(
           "fk",

@@ -54,6 +54,19 @@ TwistSolverOptions make_solver_options(double sigma_threshold, double lambda_max
   return o;
 }
 
+JointPidOptions make_pid_options(double dt, bool gravity_compensation, bool feedforward,
+                                 double reference_time_constant, double max_tracking_error,
+                                 bool friction_feedforward = true) {
+  JointPidOptions o;
+  o.friction_feedforward = friction_feedforward;
+  o.dt = dt;
+  o.gravity_compensation = gravity_compensation;
+  o.feedforward = feedforward;
+  o.reference_time_constant = reference_time_constant;
+  o.max_tracking_error = max_tracking_error;
+  return o;
+}
+
 Eigen::Isometry3d to_isometry(const Eigen::Matrix4d& T) {
   if (!T.allFinite()) throw std::invalid_argument("pose must be finite");
   if ((T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
@@ -110,14 +123,19 @@ stay within velocity_fraction * qd_max.)doc")
 Joint PID with a setpoint integrated from the commanded joint velocity, anti-windup, torque limits and
 gravity compensation. Gains default to JointPidGains.from_model(model, bandwidth_hz, damping_ratio).)doc")
       .def(py::init([](const RobotModel& model, const OptVec& kp, const OptVec& ki, const OptVec& kd,
-                       const OptVec& i_limit, double dt, bool gravity_compensation, double bandwidth_hz,
-                       double damping_ratio) {
-             return new JointPid(model, make_gains(model, kp, ki, kd, i_limit, bandwidth_hz, damping_ratio), dt,
-                                 gravity_compensation);
+                       const OptVec& i_limit, double dt, bool gravity_compensation, bool feedforward,
+                       bool friction_feedforward, double reference_time_constant, double max_tracking_error,
+                       double bandwidth_hz, double damping_ratio) {
+             return new JointPid(model, make_gains(model, kp, ki, kd, i_limit, bandwidth_hz, damping_ratio),
+                                 make_pid_options(dt, gravity_compensation, feedforward, reference_time_constant,
+                                                  max_tracking_error, friction_feedforward));
            }),
            py::arg("model"), py::arg("kp") = py::none(), py::arg("ki") = py::none(), py::arg("kd") = py::none(),
            py::arg("i_limit") = py::none(), py::arg("dt") = 0.002, py::arg("gravity_compensation") = true,
-           py::arg("bandwidth_hz") = 8.0, py::arg("damping_ratio") = 1.0, py::keep_alive<1, 2>())
+           py::arg("feedforward") = true, py::arg("friction_feedforward") = true,
+           py::arg("reference_time_constant") = JointPidOptions{}.reference_time_constant,
+           py::arg("max_tracking_error") = JointPidOptions{}.max_tracking_error,
+           py::arg("bandwidth_hz") = 5.0, py::arg("damping_ratio") = 1.0, py::keep_alive<1, 2>())
       .def(
           "update",
           [](JointPid& self, const Vec& qd_cmd, const Vec& q, const Vec& qd) {
@@ -142,27 +160,32 @@ gravity compensation. Gains default to JointPidGains.from_model(model, bandwidth
           py::arg("q"), "Gravity torques g(q) (n,) N m.")
       .def_property_readonly("setpoint", &JointPid::setpoint, "Joint setpoint (n,) rad.")
       .def_property_readonly("velocity_setpoint", &JointPid::velocity_setpoint, "Velocity reference (n,) rad/s.")
+      .def_property_readonly("acceleration_setpoint", &JointPid::acceleration_setpoint,
+                             "Acceleration reference (n,) rad/s^2.")
+      .def_property_readonly("model_torque", &JointPid::last_model_torque,
+                             "Gravity (+ feedforward) torque of the last update (n,) N m.")
       .def_property_readonly("integral", &JointPid::integral, "Integral term (n,) N m.")
       .def_property_readonly("gains", [](const JointPid& p) { return gains_dict(p.gains()); })
-      .def_property_readonly("dt", &JointPid::dt)
-      .def_readwrite("max_tracking_error", &JointPid::max_tracking_error);
+      .def_property_readonly("dt", &JointPid::dt);
 
   m.def(
       "pid_gains_from_model",
       [](const RobotModel& model, double bandwidth_hz, double damping_ratio) {
         return gains_dict(JointPidGains::from_model(model, bandwidth_hz, damping_ratio));
       },
-      py::arg("model"), py::arg("bandwidth_hz") = 8.0, py::arg("damping_ratio") = 1.0,
+      py::arg("model"), py::arg("bandwidth_hz") = 5.0, py::arg("damping_ratio") = 1.0,
       "Default joint PID gains {kp, ki, kd, i_limit} (each (n,)) from the model's inertia.");
 
   py::class_<ArmSim>(m, "ArmSim", R"doc(
 Rigid-body simulation of the arm from its URDF inertias (KDL RNE + joint-space inertia), viscous damping
 and smoothed Coulomb friction, linearly implicit Euler at dt, joint limits as hard stops.)doc")
       .def(py::init([](const RobotModel& model, double dt, const OptVec& damping, const OptVec& friction,
-                       const Eigen::Vector3d& gravity, bool hard_stops, bool clip_torque, double friction_velocity) {
+                       const OptVec& armature, const Eigen::Vector3d& gravity, bool hard_stops, bool clip_torque,
+                       double friction_velocity) {
              ArmSimOptions o;
              if (damping) o.damping = *damping;
              if (friction) o.friction = *friction;
+             if (armature) o.armature = *armature;
              o.gravity = gravity;
              o.hard_stops = hard_stops;
              o.clip_torque = clip_torque;
@@ -170,7 +193,7 @@ and smoothed Coulomb friction, linearly implicit Euler at dt, joint limits as ha
              return new ArmSim(model, dt, o);
            }),
            py::arg("model"), py::arg("dt") = 0.001, py::arg("damping") = py::none(), py::arg("friction") = py::none(),
-           py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81), py::arg("hard_stops") = true,
+           py::arg("armature") = py::none(), py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81), py::arg("hard_stops") = true,
            py::arg("clip_torque") = true, py::arg("friction_velocity") = 0.01, py::keep_alive<1, 2>())
       .def(
           "set_state",
@@ -202,17 +225,22 @@ the pose; with strict=True (default) it then raises ValueError, with strict=Fals
 torque.)doc")
       .def(py::init([](const RobotModel& model, const std::optional<std::string>& frame, double dt, const OptVec& kp,
                        const OptVec& ki, const OptVec& kd, const OptVec& i_limit, double bandwidth_hz,
-                       double damping_ratio, bool gravity_compensation, double sigma_threshold, double lambda_max,
-                       double limit_margin, double velocity_fraction) {
+                       double damping_ratio, bool gravity_compensation, bool feedforward, bool friction_feedforward,
+                       double reference_time_constant, double max_tracking_error, double sigma_threshold,
+                       double lambda_max, double limit_margin, double velocity_fraction) {
              return new CartesianVelocityController(
-                 model, make_gains(model, kp, ki, kd, i_limit, bandwidth_hz, damping_ratio), dt,
+                 model, make_gains(model, kp, ki, kd, i_limit, bandwidth_hz, damping_ratio),
                  frame_or_tip(model, frame),
                  make_solver_options(sigma_threshold, lambda_max, limit_margin, velocity_fraction),
-                 gravity_compensation);
+                 make_pid_options(dt, gravity_compensation, feedforward, reference_time_constant, max_tracking_error,
+                                  friction_feedforward));
            }),
            py::arg("model"), py::arg("frame") = py::none(), py::arg("dt") = 0.002, py::arg("kp") = py::none(),
            py::arg("ki") = py::none(), py::arg("kd") = py::none(), py::arg("i_limit") = py::none(),
-           py::arg("bandwidth_hz") = 8.0, py::arg("damping_ratio") = 1.0, py::arg("gravity_compensation") = true,
+           py::arg("bandwidth_hz") = 5.0, py::arg("damping_ratio") = 1.0, py::arg("gravity_compensation") = true,
+           py::arg("feedforward") = true, py::arg("friction_feedforward") = true,
+           py::arg("reference_time_constant") = JointPidOptions{}.reference_time_constant,
+           py::arg("max_tracking_error") = JointPidOptions{}.max_tracking_error,
            py::arg("sigma_threshold") = TwistSolverOptions{}.sigma_threshold,
            py::arg("lambda_max") = TwistSolverOptions{}.lambda_max,
            py::arg("limit_margin") = TwistSolverOptions{}.limit_margin,
@@ -237,6 +265,8 @@ torque.)doc")
       .def_property_readonly("qd_command", &CartesianVelocityController::qd_command,
                              "Commanded joint velocity of the last update (n,) rad/s.")
       .def_property_readonly("setpoint", &CartesianVelocityController::setpoint, "Joint setpoint (n,) rad.")
+      .def_property_readonly("velocity_setpoint", [](const CartesianVelocityController& c) { return c.pid().velocity_setpoint(); },
+                             "Filtered joint velocity reference (n,) rad/s tracked by the PID.")
       .def_property_readonly("twist_command", [](const CartesianVelocityController& c) { return Vec(c.twist_command()); },
                              "Twist of the last update (6,) (zero after a rejected one).")
       .def_property_readonly("torque", &CartesianVelocityController::torque, "Torque of the last update (n,) N m.")
