@@ -9,6 +9,8 @@
 
 #include <kdl/chainiksolverpos_lma.hpp>
 
+#include "psvf/rotations.hpp"
+
 namespace psvf {
 namespace {
 
@@ -96,8 +98,8 @@ bool TargetPositioner::solve_ik(const Eigen::Isometry3d& pose, const Eigen::Vect
     if (!inside) continue;
     kin_.fk(q, model_.tip_index(), reached);
     const double dp = (reached.translation() - pose.translation()).norm();
-    const double da = Eigen::AngleAxisd(reached.linear() * pose.linear().transpose()).angle();
-    if (dp <= opt_.ik_position_tolerance && std::abs(da) <= opt_.ik_angle_tolerance) {
+    const double da = rotation_angle(Eigen::Quaterniond(reached.linear()), Eigen::Quaterniond(pose.linear()));
+    if (dp <= opt_.ik_position_tolerance && da <= opt_.ik_angle_tolerance) {
       q_out = q;
       return true;
     }
@@ -121,6 +123,16 @@ double TargetPositioner::move_to(const Eigen::Isometry3d& pose) {
   plan(q_goal);
   goal_pose_ = pose;
   return duration_;
+}
+
+double TargetPositioner::move_to(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation) {
+  if (!position.allFinite() || !orientation.coeffs().allFinite() || orientation.norm() < 1e-9) {
+    throw std::invalid_argument("TargetPositioner: position and orientation must be finite (non-zero quaternion)");
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = orientation.normalized().toRotationMatrix();
+  pose.translation() = position;
+  return move_to(pose);
 }
 
 double TargetPositioner::move_to_joints(const Eigen::VectorXd& q_goal) {
@@ -168,6 +180,9 @@ Status TargetPositioner::step() noexcept {
   return Status::kOk;
 }
 
-void TargetPositioner::update_pose() noexcept { kin_.fk(q_, model_.tip_index(), pose_); }
+void TargetPositioner::update_pose() noexcept {
+  kin_.fk(q_, model_.tip_index(), pose_);
+  orientation_ = Eigen::Quaterniond(pose_.linear());
+}
 
 }  // namespace psvf

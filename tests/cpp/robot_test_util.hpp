@@ -9,6 +9,7 @@
 #include "psvf/arm_sim.hpp"
 #include "psvf/cartesian_velocity_controller.hpp"
 #include "psvf/robot_model.hpp"
+#include "psvf/rotations.hpp"
 
 namespace psvf::test {
 
@@ -35,7 +36,7 @@ inline Eigen::Isometry3d wam_dh_fk(const Eigen::VectorXd& q, bool palm = true) {
 
 /// Rotation angle between two poses, rad.
 inline double angle_between(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B) {
-  return Eigen::AngleAxisd(A.linear() * B.linear().transpose()).angle();
+  return rotation_angle(Eigen::Quaterniond(A.linear()), Eigen::Quaterniond(B.linear()));
 }
 
 /// Uniform random joints within the limits shrunk by `margin` rad on each side.

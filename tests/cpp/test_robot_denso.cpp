@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "psvf/rotations.hpp"
 #include "psvf/target_positioner.hpp"
 #include "robot_test_util.hpp"
 
@@ -97,4 +98,16 @@ TEST(DensoPositioner, RejectsUnreachableAndBadPoses) {
   out_of_range(1) = 3.0;
   EXPECT_THROW(pos.move_to_joints(out_of_range), std::invalid_argument);
   EXPECT_THROW(TargetPositioner(denso, Eigen::VectorXd::Zero(5)), std::invalid_argument);
+}
+
+TEST(DensoPositioner, PositionAndQuaternionInterface) {
+  RobotModel denso(robot_urdf_path("denso"));
+  TargetPositioner pos(denso, denso_ready(), 0.002);
+  const Eigen::Vector3d p = pos.pose().translation() + Eigen::Vector3d(-0.04, 0.06, 0.03);
+  const Eigen::Quaterniond q = rotation_exp(Eigen::Vector3d(0.0, 0.25, -0.2)) * pos.orientation();
+  pos.move_to(p, q);
+  while (!pos.done()) pos.step();
+  EXPECT_LT((pos.pose().translation() - p).norm(), 1e-3);
+  EXPECT_LT(rotation_angle(pos.orientation(), q), 0.5 * M_PI / 180.0);
+  EXPECT_LT(orientation_error(q, pos.orientation()).norm(), 0.5 * M_PI / 180.0);
 }

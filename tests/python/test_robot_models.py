@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from psvf import robots
+from psvf import robots, rotations
 
 
 def dh(theta, d, a, alpha):
@@ -149,6 +149,12 @@ def test_denso_positioner_reaches_and_reports(denso):
     np.testing.assert_allclose(pos.pose, denso.fk(pos.q), atol=1e-12)
     with pytest.raises(ValueError, match="no inverse-kinematics solution"):
         pos.move_to(robots.pose_from_pq([3.0, 0, 0], [0, 0, 0, 1]))
+    # position + scalar-last quaternion interface, checked with the core's rotation helpers
+    q_goal = rotations.random_at_angle(pos.quaternion, np.radians(30), np.random.default_rng(0))
+    p_goal = pos.position + [0.0, 0.05, -0.05]
+    pos.step(int(np.ceil(pos.move_to_pq(p_goal, q_goal) / 0.002)) + 1)
+    assert np.linalg.norm(pos.position - p_goal) < 1e-3
+    assert rotations.angle_between(pos.quaternion, q_goal) < np.radians(0.5)
 
 
 def test_pose_helpers_are_scalar_last():

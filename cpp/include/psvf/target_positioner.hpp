@@ -46,6 +46,8 @@ class TargetPositioner {
   /// trajectory to it from the current joints. \return trajectory duration, s.
   /// \throws std::invalid_argument if the pose is not finite or no IK solution within limits is found.
   double move_to(const Eigen::Isometry3d& pose);
+  /// Same, for a position (m, base frame) and an orientation (Eigen::Quaterniond; coeffs() are x, y, z, w).
+  double move_to(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
   /// Same, for a target given as joint positions (n), rad. \return duration, s.
   double move_to_joints(const Eigen::VectorXd& q_goal);
   /// IK only: joints (n) reaching `pose` within limits, searched from `q_seed`. \return false if none.
@@ -62,6 +64,8 @@ class TargetPositioner {
   const Eigen::VectorXd& qd() const noexcept { return qd_; }
   /// Current pose of the tip (target) in the base frame (forward kinematics of q()).
   const Eigen::Isometry3d& pose() const noexcept { return pose_; }
+  /// Orientation of the tip, the rotation of pose() as a unit quaternion.
+  const Eigen::Quaterniond& orientation() const noexcept { return orientation_; }
   /// Commanded pose of the last move_to (FK of the goal joints for move_to_joints).
   const Eigen::Isometry3d& goal_pose() const noexcept { return goal_pose_; }
   /// Goal joints of the current trajectory (n), rad.
@@ -86,6 +90,7 @@ class TargetPositioner {
   Eigen::VectorXd q_, qd_, q_start_, q_goal_;
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d goal_pose_ = Eigen::Isometry3d::Identity();
+  Eigen::Quaterniond orientation_ = Eigen::Quaterniond::Identity();
   double t_ = 0.0, duration_ = 0.0;
   unsigned restarts_done_ = 0;
 };

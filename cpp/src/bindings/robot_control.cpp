@@ -300,6 +300,13 @@ frame.)doc")
            py::arg("qdd_max") = 3.0, py::arg("ik_restarts") = 30, py::arg("seed") = 1u, py::keep_alive<1, 2>())
       .def("move_to", [](TargetPositioner& self, const Eigen::Matrix4d& pose) { return self.move_to(to_isometry(pose)); },
            py::arg("pose"), "Plan to pose (4, 4); returns the trajectory duration, s.")
+      .def(
+          "move_to_pq",
+          [](TargetPositioner& self, const Eigen::Vector3d& position, const Eigen::Vector4d& quat_xyzw) {
+            return self.move_to(position, Eigen::Quaterniond(quat_xyzw(3), quat_xyzw(0), quat_xyzw(1), quat_xyzw(2)));
+          },
+          py::arg("position"), py::arg("quat_xyzw"),
+          "Plan to a position (3,) m and scalar-last quaternion (4,); returns the duration, s.")
       .def("move_to_joints", &TargetPositioner::move_to_joints, py::arg("q_goal"))
       .def(
           "solve_ik",
@@ -323,6 +330,10 @@ frame.)doc")
       .def_property_readonly("qd", &TargetPositioner::qd, "Joint velocities (n,) rad/s.")
       .def_property_readonly("pose", [](const TargetPositioner& p) { return Eigen::Matrix4d(p.pose().matrix()); },
                              "Current target pose (4, 4) in the base frame.")
+      .def_property_readonly("position", [](const TargetPositioner& p) { return Eigen::Vector3d(p.pose().translation()); },
+                             "Current target position (3,) m.")
+      .def_property_readonly("quaternion", [](const TargetPositioner& p) { return Eigen::Vector4d(p.orientation().coeffs()); },
+                             "Current target orientation as a scalar-last quaternion (4,) (x, y, z, w).")
       .def_property_readonly("goal_pose", [](const TargetPositioner& p) { return Eigen::Matrix4d(p.goal_pose().matrix()); })
       .def_property_readonly("goal_q", &TargetPositioner::goal_q)
       .def_property_readonly("done", &TargetPositioner::done)
