@@ -133,18 +133,19 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
     if (!(s0[j] > zero2)) dot[j] = kDropped;  // zero-length column: never selectable
   std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
 
-  // Explicit deflated column j (twice-iterated Gram–Schmidt against the k picks) into unit;
-  // returns its squared length.
-  const auto deflate = [&](int j, int k) {
+  // Explicit deflated column j (Gram–Schmidt against the k picks, `passes` times) into unit;
+  // returns its squared length. Two passes for a new basis vector (orthogonality to working
+  // precision); one is enough for the values φ'·d'/‖d'‖, as φ' is already orthogonal to the picks.
+  const auto deflate = [&](int j, int k, int passes) {
     unit = delta_star.col(j);
-    for (int pass = 0; pass < 2; ++pass)
+    for (int pass = 0; pass < passes; ++pass)
       for (int l = 0; l < k; ++l) unit.noalias() -= basis.col(l).dot(unit) * basis.col(l);
     return unit.squaredNorm();
   };
   // Replaces the running values of column j by exact ones, dropping it if it is (nearly) in
   // the span of the picks.
   const auto verify = [&](int j, int k) {
-    const double s_exact = deflate(j, k);
+    const double s_exact = deflate(j, k, 1);
     verified_[static_cast<size_t>(j)] = 1;
     if (s_exact <= rel2 * s0[j]) {
       dot[j] = kDropped;
@@ -179,7 +180,7 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
       break;
     }
     if (best < 0) break;
-    const double s_exact = deflate(best, k);
+    const double s_exact = deflate(best, k, 2);
     if (s_exact <= rel2 * s0[best]) {  // only reachable through rounding: drop and retry
       dot[best] = kDropped;
       --k;
