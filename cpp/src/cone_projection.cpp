@@ -10,7 +10,8 @@
 namespace psvf {
 
 namespace {
-constexpr double kGradTol = 1e-12;   // stop when max_j g_j/‖d_j‖ ≤ kGradTol·‖φ‖
+constexpr double kGradTol = 1e-12;   // stop when max_j g_j/‖d_j‖ ≤ kGradTol·‖r‖, r = φ − δ*λ
+constexpr double kResTol = 1e-15;    // ... or when ‖r‖ ≤ kResTol·‖φ‖ (φ in the cone)
 constexpr double kRankTol = 1e-13;   // a passive column is dependent when ‖d'‖ ≤ kRankTol·‖d‖
 constexpr double kZeroLength = 1e-150;  // columns this short are ignored (λ = 0)
 }  // namespace
@@ -88,7 +89,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   scale = (colnorm.array() > kZeroLength).select(colnorm.array().inverse(), 0.0);
   std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
   residual_ = phi;
-  const double grad_tol = kGradTol * b_norm;
+  double r_norm = b_norm;
   const int max_iter = 3 * (n_ + m) + 30;
 
   while (iterations_ < max_iter && num_passive_ < n_) {
@@ -96,7 +97,10 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
     grad.noalias() = delta_star.transpose() * residual_;
     Eigen::Index top = 0;
     const double best = grad.cwiseProduct(scale).maxCoeff(&top);
-    if (!(best > grad_tol)) break;  // KKT satisfied
+    // KKT satisfied: no zero coefficient whose column makes an angle < 90° − 1e-12 rad with the
+    // residual. (Relative to ‖r‖, not ‖φ‖: with nearly parallel columns the optimum can need
+    // steps far below ‖φ‖.)
+    if (!(best > kGradTol * r_norm) || r_norm <= kResTol * b_norm) break;
     const int t = static_cast<int>(top);
 
     passive_[static_cast<size_t>(num_passive_)] = t;
@@ -162,6 +166,9 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
     for (int i = 0; i < num_passive_; ++i)
       residual_.noalias() -= x_[i] * delta_star.col(passive_[static_cast<size_t>(i)]);
     if (converged) break;
+    const double new_norm = residual_.norm();
+    if (!(new_norm < r_norm)) break;  // no progress (rounding level): the residual only decreases
+    r_norm = new_norm;
   }
   for (int i = 0; i < num_passive_; ++i) lambda_[passive_[static_cast<size_t>(i)]] = x_[i];
   phi_delta = phi - residual_;

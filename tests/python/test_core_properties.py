@@ -88,12 +88,15 @@ def random_case(rng: np.random.Generator, n: int, kind: str):
         d[:, rng.random(m) < 0.3] = 0.0
     elif kind == "lowrank" and m >= 2:          # all columns in a 2-D subspace
         d = rng.standard_normal((n, 2)) @ rng.standard_normal((2, m))
+    elif kind == "nearly_parallel" and m >= 2:  # a dense cloud seen from afar
+        d = rng.standard_normal((n, 1 + m // 50))[:, rng.integers(0, 1 + m // 50, size=m)]
+        d = d + 10.0 ** rng.uniform(-7, -2) * rng.standard_normal((n, m))
     scale = 10.0 ** rng.uniform(-3, 3)
     phi = rng.standard_normal(n) * scale
     return d * 10.0 ** rng.uniform(-2, 2), phi
 
 
-KINDS = ("gaussian", "translational", "duplicates", "zeros", "lowrank")
+KINDS = ("gaussian", "translational", "duplicates", "zeros", "lowrank", "nearly_parallel")
 
 
 @pytest.mark.parametrize("n", DIMS)
@@ -108,12 +111,15 @@ def test_greedy_equals_numpy_transcription(n):
         k = len(picks) if ambiguous is None else ambiguous
         assert got[:k] == picks[:k], (n, d.shape, got, picks)
         assert len(got) == len(picks)
-        assert np.allclose(proj, ref, rtol=0, atol=1e-9 * np.linalg.norm(phi)), (got, picks)
+        # forward error of any backward-stable projection onto span(Δ): ~ε·cond(Δ)
+        cond = np.linalg.cond(d[:, picks]) if picks else 1.0
+        tol = (1e-9 + 1e-13 * cond) * np.linalg.norm(phi)
+        assert np.allclose(proj, ref, rtol=0, atol=tol), (got, picks, cond)
         # ‖φ_Δ‖ ≤ ‖φ‖ and the law of eq. 2
         assert np.linalg.norm(proj) <= np.linalg.norm(phi) * (1 + 1e-12)
         c = rng.uniform(0, 1, size=n)
         v = psvf.filter_command(d, phi, c)
-        assert np.allclose(v, law(ref, phi, c), rtol=0, atol=1e-9 * np.linalg.norm(phi))
+        assert np.allclose(v, law(ref, phi, c), rtol=0, atol=tol)
         cases += 1
     assert cases == 700
 

@@ -89,8 +89,9 @@ class ConeProjector {
   ConeProjector(int n, int capacity);
 
   /// Solves the NNLS. Never allocates, never throws.
-  /// Columns of zero length are ignored (λ = 0). The result satisfies the KKT conditions
-  /// λ ≥ 0, g = δ*ᵀ(φ − δ*λ) ≤ tol·‖d_j‖·‖φ‖ and λ_j g_j = 0 with tol = 1e-12.
+  /// Columns of length ≤ 1e-150 are ignored (λ = 0). Stops when g_j = d_j·r ≤ 1e-12·‖d_j‖·‖r‖
+  /// for every zero λ_j (r = φ − δ*λ), when ‖r‖ ≤ 1e-15‖φ‖, or when a step stops decreasing ‖r‖;
+  /// so λ ≥ 0, g ≤ 0 and λ_j g_j = 0 hold to rounding (KKT conditions).
   /// \param[in] phi         command φ (dim n)
   /// \param[in] delta_star  fixture vectors δ* (n × m, m ≤ capacity)
   /// \param[out] phi_delta  φ_Δ = δ*λ (dim n)
