@@ -7,7 +7,7 @@ Every function raises ValueError naming the bad argument.
 from __future__ import annotations
 
 import enum
-from typing import Union
+from typing import Any, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -15,6 +15,10 @@ import numpy.typing as npt
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
 CTau = Union[float, ArrayLike]
+
+# This stub covers the fixture core (cpp/src/bindings/core.cpp); the robot, simulation and grasp
+# bindings are not described here.
+def __getattr__(name: str) -> Any: ...
 
 class Status(enum.IntEnum):
     OK = 0
