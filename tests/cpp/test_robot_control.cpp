@@ -118,7 +118,9 @@ TEST(WamControl, BoundedAtAndAroundSingularZeroPose) {
     ASSERT_EQ(solver.solve(v, q, qd), Status::kOk);
     ASSERT_TRUE(qd.allFinite());
     for (int i = 0; i < 7; ++i) ASSERT_LE(std::abs(qd(i)), model.qd_max()(i) * (1 + 1e-12));
-    if (trial < 100) EXPECT_GT(solver.last_lambda(), 0.0);  // damping active at the singularity
+    if (trial < 100) {
+      EXPECT_GT(solver.last_lambda(), 0.0);  // damping active at the singularity
+    }
   }
   // Direction kept when scaling down: 100× the twist gives a parallel joint velocity.
   Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.01), qd_small(7), qd_big(7);

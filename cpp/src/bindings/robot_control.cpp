@@ -24,16 +24,6 @@ namespace {
 using Vec = Eigen::VectorXd;
 using OptVec = std::optional<Eigen::VectorXd>;
 
-const char* status_name(Status s) {
-  switch (s) {
-    case Status::kOk: return "ok";
-    case Status::kNonFinite: return "non-finite input";
-    case Status::kBadShape: return "bad shape";
-    case Status::kOverCapacity: return "over capacity";
-  }
-  return "unknown";
-}
-
 JointPidGains make_gains(const RobotModel& model, const OptVec& kp, const OptVec& ki, const OptVec& kd,
                          const OptVec& i_limit, double bandwidth_hz, double damping_ratio) {
   JointPidGains g = JointPidGains::from_model(model, bandwidth_hz, damping_ratio);
@@ -270,7 +260,7 @@ torque.)doc")
       .def_property_readonly("twist_command", [](const CartesianVelocityController& c) { return Vec(c.twist_command()); },
                              "Twist of the last update (6,) (zero after a rejected one).")
       .def_property_readonly("torque", &CartesianVelocityController::torque, "Torque of the last update (n,) N m.")
-      .def_property_readonly("last_status", [](const CartesianVelocityController& c) { return status_name(c.last_status()); })
+      .def_property_readonly("last_status", [](const CartesianVelocityController& c) { return psvf::to_string(c.last_status()); })
       .def_property_readonly("rejected_count", &CartesianVelocityController::rejected_count)
       .def_property_readonly("sigma_min", [](const CartesianVelocityController& c) { return c.solver().last_sigma_min(); },
                              "Smallest singular value of the Jacobian at the last update.")
