@@ -163,3 +163,47 @@ def test_pose_helpers_are_scalar_last():
     p, q = robots.pq_from_pose(T)
     np.testing.assert_allclose(p, [1, 2, 3])
     np.testing.assert_allclose(q, [0, 0, np.sin(0.25), np.cos(0.25)])
+
+
+# libbarrett wam7w.conf: link masses [kg] and centres of mass [m] in DH frame i
+WAM_MASS = [10.7677, 3.8749, 1.8023, 2.17266212, 0.35655692, 0.40915886, 0.07548270]
+WAM_COM = [(-4.43e-3, 121.89e-3, -0.66e-3), (-2.37e-3, 31.06e-3, 15.42e-3), (-38.26e-3, 207.51e-3, 0.03e-3),
+           (0.00553408, 0.00006822, 0.11927695), (0.00005483, 0.02886286, 0.00148493),
+           (-0.00005923, -0.01686123, 0.02419052), (0.00014836, 0.00007252, -0.00335185)]
+
+
+def test_gravity_torque_matches_dh_frames_and_libbarrett_masses(wam):
+    """g(q) from the URDF inertias (KDL RNE) equals dV/dq computed from the DH frames, the libbarrett
+    masses and centres of mass and the 1.2 kg hand 0.05 m out on the toolplate."""
+    alpha = np.pi * np.array([-0.5, 0.5, -0.5, 0.5, -0.5, 0.5, -0.5])
+    a = [0, 0, 0.045, -0.045, 0, 0, 0]
+    d = [0, 0, 0.55, 0, 0.3, 0, 0.0609]
+    pid = robots.JointPid(wam)
+    gvec = np.array([0, 0, -9.81])
+    rng = np.random.default_rng(9)
+    for _ in range(20):
+        q = rng.uniform(wam.q_min, wam.q_max)
+        frames = [np.eye(4)]
+        for i in range(7):
+            frames.append(frames[-1] @ dh(q[i], d[i], a[i], alpha[i]))
+        masses = list(WAM_MASS) + [1.2]
+        coms = [(frames[i + 1] @ np.r_[WAM_COM[i], 1.0])[:3] for i in range(7)]
+        tool = frames[7] @ dh(0.0, 0.0, 0.0, np.pi / 2)
+        coms.append((tool @ np.r_[0, 0, 0.05, 1.0])[:3])
+        g_ref = np.zeros(7)
+        for i in range(7):  # joint i turns about z of DH frame i-1, through its origin
+            z, o = frames[i][:3, 2], frames[i][:3, 3]
+            for k in range(i, 8):
+                g_ref[i] -= masses[k] * gvec @ np.cross(z, coms[k] - o)
+        np.testing.assert_allclose(pid.gravity_torque(q), g_ref, atol=1e-9)
+
+
+def test_shipped_wam_urdf_is_what_the_generator_writes():
+    import subprocess
+    import sys
+    from pathlib import Path
+    src = Path(__file__).resolve().parents[2] / "hal" / "robots"
+    out = subprocess.run([sys.executable, str(src / "generate_wam7.py")], capture_output=True, text=True,
+                         check=True).stdout
+    assert out == (src / "wam7.urdf").read_text()
+    assert out == robots.urdf_path("wam").read_text()  # and that is the file psvf.robots loads
