@@ -6,6 +6,10 @@ find_library(KDL_PARSER_LIBRARY NAMES kdl_parser REQUIRED)
 find_path(KDL_PARSER_INCLUDE_DIR NAMES kdl_parser/kdl_parser.hpp REQUIRED)
 find_library(TINYXML_LIBRARY NAMES tinyxml REQUIRED)
 find_library(TINYXML2_LIBRARY NAMES tinyxml2 REQUIRED)
+# urdfdom's own targets pull in console_bridge::console_bridge, which a find_package(psvf) consumer
+# would have to find too; link the libraries by path instead (only the URDF parser is used).
+find_library(URDFDOM_MODEL_LIBRARY NAMES urdfdom_model REQUIRED)
+find_library(CONSOLE_BRIDGE_LIBRARY NAMES console_bridge REQUIRED)
 
 add_library(psvf_robot STATIC
   src/robot_model.cpp
@@ -24,7 +28,8 @@ target_include_directories(psvf_robot PUBLIC
 target_include_directories(psvf_robot PRIVATE ${KDL_PARSER_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(psvf_robot
   PUBLIC psvf_core ${orocos_kdl_LIBRARIES}
-  PRIVATE ${KDL_PARSER_LIBRARY} ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY} ${TINYXML2_LIBRARY} $<BUILD_INTERFACE:psvf_warnings>)
+  PRIVATE ${KDL_PARSER_LIBRARY} ${URDFDOM_MODEL_LIBRARY} ${CONSOLE_BRIDGE_LIBRARY} ${TINYXML_LIBRARY}
+          ${TINYXML2_LIBRARY} $<BUILD_INTERFACE:psvf_warnings>)
 # Where the shipped URDFs live, for the default model lookup.
 target_compile_definitions(psvf_robot PRIVATE PSVF_ROBOTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/hal/robots"
   PSVF_ROBOTS_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/psvf/robots")

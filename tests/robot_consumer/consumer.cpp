@@ -1,0 +1,25 @@
+// Links psvf::robot from an installed psvf: loads the installed WAM URDF and runs a few control ticks.
+#include <cstdio>
+
+#include <psvf/arm_sim.hpp>
+#include <psvf/cartesian_velocity_controller.hpp>
+
+int main() {
+  psvf::RobotModel wam(std::string(PSVF_INSTALLED_ROBOTS) + "/wam7.urdf");
+  psvf::ArmSim sim(wam, 0.001);
+  psvf::CartesianVelocityController ctl(wam, psvf::JointPidGains::from_model(wam));
+  Eigen::VectorXd q(7), tau(7);
+  q << 0.0, 0.6, 0.0, 1.6, 0.0, 0.9, 0.0;
+  sim.set_state(q, Eigen::VectorXd::Zero(7));
+  ctl.reset(q);
+  Eigen::Matrix<double, 6, 1> twist;
+  twist << 0.05, 0.0, 0.0, 0.0, 0.0, 0.1;
+  for (int k = 0; k < 100; ++k) {
+    if (ctl.update(twist, sim.q(), sim.qd(), tau) != psvf::Status::kOk) return 1;
+    sim.step(tau);
+    sim.step(tau);
+  }
+  if (!sim.q().allFinite() || (sim.q() - q).norm() < 1e-3) return 2;
+  std::printf("psvf robot consumer ok\n");
+  return 0;
+}
