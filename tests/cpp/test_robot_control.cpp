@@ -9,6 +9,8 @@
 #include "psvf/cartesian_velocity_controller.hpp"
 #include "psvf/joint_pid.hpp"
 #include "psvf/twist_solver.hpp"
+#include <kdl/chaindynparam.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
 #include "robot_test_util.hpp"
 
 using namespace psvf;
@@ -250,4 +252,28 @@ TEST(ArmSim, FreeFallConservesEnergyWithoutDampingOrFriction) {
   for (int k = 0; k < 2500; ++k) sim.step(zero);  // 0.5 s
   EXPECT_GT(sim.qd().norm(), 1.0);  // it really moved
   EXPECT_NEAR(energy(sim.q(), sim.qd()), e0, 0.02 * std::abs(e0) + 0.05);
+}
+
+TEST(JointPidGains, DefaultWamGainsKeepThe500HzLoopStableOverTheWorkspace) {
+  // Discrete-time margin of the derivative loop: the largest eigenvalue of dt·M(q)⁻¹·K_d (M with the
+  // armature) stays well below the explicit-update bound of 2 at random configurations.
+  RobotModel model(robot_urdf_path("wam"));
+  const JointPidGains g = JointPidGains::from_model(model);
+  KDL::ChainDynParam dyn(model.chain(), KDL::Vector(0, 0, -9.81));
+  KDL::JntArray q(7);
+  KDL::JntSpaceInertiaMatrix M(7);
+  std::mt19937 rng(21);
+  double worst = 0.0;
+  for (int s = 0; s < 300; ++s) {
+    q.data = test::random_q(model, rng);
+    dyn.JntToMass(q, M);
+    Eigen::MatrixXd Ma = M.data;
+    Ma.diagonal() += model.armature();
+    // eigenvalues of M⁻¹ K_d = those of the symmetric K_d^½ M⁻¹ K_d^½
+    const Eigen::VectorXd s_kd = g.kd.cwiseSqrt();
+    const Eigen::MatrixXd S = s_kd.asDiagonal() * Ma.inverse() * s_kd.asDiagonal();
+    worst = std::max(worst, 0.002 * Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S).eigenvalues().maxCoeff());
+  }
+  EXPECT_LT(worst, 1.0);  // 0.745 at these 300 configurations
+  EXPECT_GT(worst, 0.1);  // and the gains are not trivially small
 }

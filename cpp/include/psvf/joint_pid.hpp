@@ -23,7 +23,8 @@ struct JointPidGains {
   /// damping ratio ζ: kp = I ω², kd = 2 ζ I ω, ki = kp ω / 10, where I is the median over 65 fixed
   /// (seeded) configurations within the joint limits of the diagonal entry of the joint-space inertia
   /// plus the joint's armature. i_limit is 10 % of the model's torque limit. The WAM default (5 Hz) keeps
-  /// the 500 Hz loop stable over the workspace (max eigenvalue of dt·M(q)⁻¹K_d below 0.7 there).
+  /// the 500 Hz loop stable over the workspace (largest eigenvalue of dt·M(q)⁻¹K_d about 0.75 at
+  /// worst over 300 random configurations, against 2 for instability of the explicit update).
   /// \param bandwidth_hz ω / 2π, Hz (> 0). \param damping_ratio ζ (> 0).
   static JointPidGains from_model(const RobotModel& model, double bandwidth_hz = 5.0, double damping_ratio = 1.0);
 };
