@@ -207,3 +207,20 @@ def test_shipped_wam_urdf_is_what_the_generator_writes():
                          check=True).stdout
     assert out == (src / "wam7.urdf").read_text()
     assert out == robots.urdf_path("wam").read_text()  # and that is the file psvf.robots loads
+
+
+def test_robots_dir_honours_environment(tmp_path, monkeypatch):
+    (tmp_path / "wam7.urdf").write_text(robots.urdf_path("wam").read_text())
+    monkeypatch.setenv("PSVF_ROBOTS_DIR", str(tmp_path))
+    assert robots.robots_dir() == tmp_path
+    assert robots.load("wam").source == str(tmp_path / "wam7.urdf")
+
+
+def test_example_writes_its_figures(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+    script = Path(__file__).resolve().parents[2] / "examples" / "02_wam_sim.py"
+    subprocess.run([sys.executable, str(script), "--out", str(tmp_path)], check=True, capture_output=True)
+    for name in ("robot_wam_poses.png", "robot_wam_step_response.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
