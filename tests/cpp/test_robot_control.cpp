@@ -55,18 +55,23 @@ TEST(WamControl, ReachesCommandedPalmTwistWithin150msAndHoldsIt) {
   twists[1] << 0.1, 0.0, 0.0, 0.0, 0.0, 0.0;         // pure translation, m/s
   twists[2] << 0.0, 0.0, 0.0, 0.0, 0.0, 0.3;         // pure rotation, rad/s
   twists[3] << 0.0, 0.06, -0.05, 0.15, 0.0, 0.0;
-  for (const auto& v : twists) {
-    Loop loop(test::wam_ready());
-    double worst_after = 0.0, worst_steady = 0.0;
-    for (int k = 1; k <= 500; ++k) {  // 1 s at 500 Hz
-      ASSERT_EQ(loop.tick(v), Status::kOk);
-      const double rel = (loop.palm_twist() - v).norm() / v.norm();
-      if (k >= 75) worst_after = std::max(worst_after, rel);      // from 150 ms on
-      if (k >= 150) worst_steady = std::max(worst_steady, rel);   // from 300 ms on: steady state
+  Eigen::VectorXd other(7);
+  other << 0.5, -1.2, 0.3, 2.0, -0.5, 1.0, 0.2;  // a second non-singular pose, arm reaching back
+  for (const Eigen::VectorXd& q0 : {test::wam_ready(), other}) {
+    for (const auto& v : twists) {
+      Loop loop(q0);
+      double worst_after = 0.0, worst_steady = 0.0;
+      for (int k = 1; k <= 500; ++k) {  // 1 s at 500 Hz
+        ASSERT_EQ(loop.tick(v), Status::kOk);
+        const double rel = (loop.palm_twist() - v).norm() / v.norm();
+        if (k >= 75) worst_after = std::max(worst_after, rel);      // from 150 ms on
+        if (k >= 150) worst_steady = std::max(worst_steady, rel);   // from 300 ms on: steady state
+      }
+      EXPECT_LT(worst_after, 0.05) << v.transpose() << " from " << q0.transpose();
+      EXPECT_LT(worst_steady, 0.02) << v.transpose() << " from " << q0.transpose();
+      EXPECT_DOUBLE_EQ(loop.ctl.solver().last_scale(), 1.0);  // not velocity-limited: a real tracking test
+      EXPECT_DOUBLE_EQ(loop.ctl.solver().last_lambda(), 0.0);  // and undamped: a non-singular pose
     }
-    EXPECT_LT(worst_after, 0.05) << v.transpose();
-    EXPECT_LT(worst_steady, 0.02) << v.transpose();
-    EXPECT_DOUBLE_EQ(loop.ctl.solver().last_scale(), 1.0);  // not velocity-limited: a real tracking test
   }
 }
 
