@@ -1,1 +1,13 @@
-# psvf::hal — device interfaces and backends.
+# psvf::hal — device interfaces (arm, target positioner, input device) and their backends:
+# simulated WAM and DENSO (wrapping psvf::robot's simulations), scripted/replayed gamepads and a
+# real Linux gamepad through evdev. hal/robots/ holds the URDFs (robot layer).
+add_library(psvf_hal STATIC
+  src/corner_mapping.cpp
+  src/gamepad_sim.cpp
+  src/gamepad_evdev.cpp
+  src/factory.cpp
+)
+add_library(psvf::hal ALIAS psvf_hal)
+set_target_properties(psvf_hal PROPERTIES EXPORT_NAME hal OUTPUT_NAME psvf_hal)
+target_include_directories(psvf_hal PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(psvf_hal PUBLIC psvf_core psvf_robot Eigen3::Eigen PRIVATE psvf_lcm_cpp psvf_warnings)

@@ -1,0 +1,384 @@
+#include "psvf/bus/bus.hpp"
+
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <ctime>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "psvf_lcm/estop_t.hpp"
+#include "psvf_lcm/fixture_vectors_t.hpp"
+#include "psvf_lcm/gamepad_t.hpp"
+#include "psvf_lcm/joint_command_t.hpp"
+#include "psvf_lcm/joint_state_t.hpp"
+#include "psvf_lcm/pose_t.hpp"
+#include "psvf_lcm/target_set_t.hpp"
+#include "psvf_lcm/trial_event_t.hpp"
+#include "psvf_lcm/twist_cmd_t.hpp"
+
+namespace psvf::bus {
+
+int64_t now_utime() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
+}
+
+int64_t monotonic_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void sleep_until(int64_t deadline_ns, int64_t spin_ns) noexcept {
+  int64_t wake = deadline_ns - spin_ns;
+  if (monotonic_ns() < wake) {
+    timespec ts{};
+    ts.tv_sec = wake / 1'000'000'000;
+    ts.tv_nsec = wake % 1'000'000'000;
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      if (stop_requested()) return;
+    }
+  }
+  while (monotonic_ns() < deadline_ns) {
+  }
+}
+
+bool enable_realtime(int priority) noexcept {
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) return false;
+  mlockall(MCL_CURRENT | MCL_FUTURE);
+  return true;
+}
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+}  // namespace
+
+void install_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: blocking waits return with EINTR
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+bool stop_requested() noexcept { return g_stop.load(); }
+
+// ---------------------------------------------------------------- counters
+
+void Counters::add(const std::string& name, int64_t by) { values_[name] += by; }
+
+int64_t Counters::get(const std::string& name) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? 0 : it->second;
+}
+
+int64_t Counters::sum_prefix(const std::string& prefix) const {
+  int64_t s = 0;
+  for (auto it = values_.lower_bound(prefix); it != values_.end(); ++it) {
+    if (it->first.compare(0, prefix.size(), prefix) != 0) break;
+    s += it->second;
+  }
+  return s;
+}
+
+const char* to_string(Reject r) noexcept {
+  switch (r) {
+    case Reject::kNone: return "none";
+    case Reject::kTooShort: return "too_short";
+    case Reject::kBadLengths: return "bad_lengths";
+    case Reject::kDecode: return "decode";
+    case Reject::kNonFinite: return "non_finite";
+    case Reject::kOutOfRange: return "out_of_range";
+  }
+  return "unknown";
+}
+
+// ---------------------------------------------------------------- length guard
+
+bool lengths_fit(const void* data, int size, const std::vector<int>& bytes_per_count) noexcept {
+  // Wire layout of every psvf_lcm type: 8-byte fingerprint, int64 utime, then the
+  // int32 length fields (big-endian), then the rest.
+  const int header = 16;
+  const int nlen = static_cast<int>(bytes_per_count.size());
+  if (size < header + 4 * nlen) return nlen == 0 ? size >= 8 : false;
+  const auto* p = static_cast<const unsigned char*>(data) + header;
+  int64_t needed = 0;
+  for (int i = 0; i < nlen; ++i) {
+    uint32_t u = (uint32_t(p[4 * i]) << 24) | (uint32_t(p[4 * i + 1]) << 16) |
+                 (uint32_t(p[4 * i + 2]) << 8) | uint32_t(p[4 * i + 3]);
+    int32_t count = static_cast<int32_t>(u);
+    if (count < 0) return false;
+    needed += int64_t(count) * bytes_per_count[i];
+  }
+  return needed <= int64_t(size) - header - 4 * nlen;
+}
+
+// Minimum encoded bytes per unit of each length field (see lcmtypes/*.lcm).
+template <> const std::vector<int>& wire_lengths<psvf_lcm::gamepad_t>() {
+  static const std::vector<int> v{8, 1};  // axes (double), buttons (int8)
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::target_set_t>() {
+  static const std::vector<int> v{24, 32};  // points [n][3], orientations [n][4]
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::fixture_vectors_t>() {
+  static const std::vector<int> v{48, 4};  // delta_star [6][m], picked (int32)
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::joint_state_t>() {
+  static const std::vector<int> v{24};  // position, velocity, effort
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::joint_command_t>() {
+  static const std::vector<int> v{24};  // torque, position_desired, velocity_desired
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::status_t>() {
+  static const std::vector<int> v{13, 5};  // name (≥ 5 bytes) + value (8); fault (≥ 5 bytes)
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::twist_cmd_t>() {
+  static const std::vector<int> v{};
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::pose_t>() {
+  static const std::vector<int> v{};
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::trial_event_t>() {
+  static const std::vector<int> v{};
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::estop_t>() {
+  static const std::vector<int> v{};
+  return v;
+}
+
+// ---------------------------------------------------------------- bus
+
+Bus::Bus(const std::string& url) : lcm_(url) {
+  if (!lcm_.good()) throw std::runtime_error("LCM could not be initialised with URL '" + url + "'");
+}
+
+Bus::~Bus() = default;
+
+void Bus::Handler::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& /*chan*/) {
+  Reject r = Reject::kDecode;
+  try {
+    r = fn(rbuf->data, static_cast<int>(rbuf->data_size), rbuf->recv_utime);
+  } catch (...) {
+    r = Reject::kDecode;
+  }
+  bus->count(channel, r);
+}
+
+void Bus::count(const std::string& channel, Reject r) {
+  if (r == Reject::kNone) {
+    ++received_;
+    return;
+  }
+  ++dropped_;
+  counters_.add(std::string("drop.") + channel + "." + to_string(r));
+}
+
+bool Bus::publish_raw(const std::string& channel, const void* data, int size) {
+  return lcm_.publish(channel, data, static_cast<unsigned int>(size)) == 0;
+}
+
+int Bus::handle_until(int64_t deadline_ns) {
+  int handled = 0;
+  const int fd = lcm_.getFileno();
+  for (;;) {
+    int64_t remain = deadline_ns - monotonic_ns();
+    if (remain <= 0) break;
+    pollfd pfd{fd, POLLIN, 0};
+    timespec ts{};
+    ts.tv_sec = remain / 1'000'000'000;
+    ts.tv_nsec = remain % 1'000'000'000;
+    int rc = ppoll(&pfd, 1, &ts, nullptr);
+    if (rc < 0) {
+      if (errno == EINTR) {
+        if (stop_requested()) break;
+        continue;
+      }
+      break;
+    }
+    if (rc == 0) break;
+    if (pfd.revents & POLLIN) {
+      if (lcm_.handle() == 0) ++handled;
+    }
+  }
+  return handled;
+}
+
+int Bus::handle_pending() {
+  int handled = 0;
+  const int fd = lcm_.getFileno();
+  for (int i = 0; i < 10000; ++i) {
+    pollfd pfd{fd, POLLIN, 0};
+    if (poll(&pfd, 1, 0) <= 0 || !(pfd.revents & POLLIN)) break;
+    if (lcm_.handle() == 0) ++handled;
+  }
+  return handled;
+}
+
+// ---------------------------------------------------------------- status
+
+std::string status_channel(const std::string& process) {
+  std::string ch = channels::kStatusPrefix;
+  for (char c : process) ch += (c == '-' || c == ' ') ? '_' : static_cast<char>(std::toupper(c));
+  return ch;
+}
+
+StatusPublisher::StatusPublisher(Bus& bus, std::string process, double period)
+    : bus_(bus), process_(std::move(process)), channel_(status_channel(process_)),
+      period_ns_(static_cast<int64_t>(period * 1e9)) {}
+
+void StatusPublisher::maybe_publish(int8_t state, double loop_rate_hz,
+                                    const std::vector<std::string>& faults, bool force) {
+  int64_t t = monotonic_ns();
+  if (!force && t - last_ns_ < period_ns_) return;
+  last_ns_ = t;
+  psvf_lcm::status_t s;
+  s.utime = now_utime();
+  s.state = state;
+  s.loop_rate_hz = loop_rate_hz;
+  s.messages_received = bus_.received();
+  s.messages_dropped = bus_.dropped();
+  s.process = process_;
+  for (const auto& [name, value] : bus_.counters().all()) {
+    s.counter_names.push_back(name);
+    s.counter_values.push_back(value);
+  }
+  s.num_counters = static_cast<int32_t>(s.counter_names.size());
+  s.faults = faults;
+  s.num_faults = static_cast<int32_t>(faults.size());
+  bus_.publish(channel_, s);
+}
+
+// ---------------------------------------------------------------- timing
+
+void RateMeter::tick(int64_t t_ns) noexcept {
+  if (window_start_ == 0) window_start_ = t_ns;
+  ++count_;
+  int64_t dt = t_ns - window_start_;
+  if (dt >= 1'000'000'000) {
+    rate_ = double(count_) * 1e9 / double(dt);
+    count_ = 0;
+    window_start_ = t_ns;
+  }
+}
+
+double SampleStats::percentile(double p) const {
+  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> s(samples_);
+  std::sort(s.begin(), s.end());
+  double pos = std::clamp(p, 0.0, 100.0) / 100.0 * double(s.size() - 1);
+  auto lo = static_cast<std::size_t>(std::floor(pos));
+  auto hi = std::min(lo + 1, s.size() - 1);
+  double f = pos - double(lo);
+  return s[lo] * (1.0 - f) + s[hi] * f;
+}
+
+double SampleStats::max() const {
+  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return *std::max_element(samples_.begin(), samples_.end());
+}
+
+double SampleStats::mean() const {
+  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return std::accumulate(samples_.begin(), samples_.end(), 0.0) / double(samples_.size());
+}
+
+// ---------------------------------------------------------------- args
+
+Args::Args(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + a + "'");
+    std::string key = a.substr(2);
+    auto eq = key.find('=');
+    if (eq != std::string::npos) {
+      values_[key.substr(0, eq)] = key.substr(eq + 1);
+    } else if (i + 1 < argc && std::string(argv[i + 1]).rfind("--", 0) != 0) {
+      values_[key] = argv[++i];
+    } else {
+      values_[key] = "";
+    }
+  }
+}
+
+bool Args::has(const std::string& key) const {
+  used_[key] = true;
+  return values_.count(key) != 0;
+}
+
+std::string Args::str(const std::string& key, const std::string& fallback) const {
+  used_[key] = true;
+  auto it = values_.find(key);
+  return it == values_.end() ? fallback : it->second;
+}
+
+double Args::num(const std::string& key, double fallback) const {
+  used_[key] = true;
+  auto it = values_.find(key);
+  if (it == values_.end()) return fallback;
+  try {
+    std::size_t pos = 0;
+    double v = std::stod(it->second, &pos);
+    if (pos != it->second.size()) throw std::invalid_argument("trailing");
+    return v;
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--" + key + ": not a number: '" + it->second + "'");
+  }
+}
+
+std::vector<double> Args::nums(const std::string& key, const std::vector<double>& fallback) const {
+  used_[key] = true;
+  auto it = values_.find(key);
+  if (it == values_.end()) return fallback;
+  std::vector<double> out;
+  std::string s = it->second;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    auto end = s.find(',', start);
+    std::string item = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    try {
+      std::size_t pos = 0;
+      out.push_back(std::stod(item, &pos));
+      if (pos != item.size()) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--" + key + ": not a comma-separated list of numbers: '" + s + "'");
+    }
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+std::vector<std::string> Args::unused() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : values_)
+    if (!used_.count(k)) out.push_back(k);
+  return out;
+}
+
+}  // namespace psvf::bus
