@@ -6,6 +6,7 @@ add_library(psvf_hal STATIC
   src/gamepad_sim.cpp
   src/gamepad_evdev.cpp
   src/factory.cpp
+  src/sim_devices.cpp
 )
 add_library(psvf::hal ALIAS psvf_hal)
 set_target_properties(psvf_hal PROPERTIES EXPORT_NAME hal OUTPUT_NAME psvf_hal)

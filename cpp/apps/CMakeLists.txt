@@ -2,6 +2,8 @@
 # and the control binaries psvf-hal, psvf-wam-control, psvf-fixture.
 add_library(psvf_bus STATIC
   src/bus.cpp
+  src/validate.cpp
+  src/nodes.cpp
 )
 add_library(psvf::bus ALIAS psvf_bus)
 target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -241,6 +241,10 @@ EvdevGamepad::EvdevGamepad(const std::string& path, EvdevMapping mapping)
         parser_.feed(ev);
       }
     }
+    input_event syn{};
+    syn.type = EV_SYN;
+    syn.code = SYN_REPORT;
+    parser_.feed(syn);
   }
 }
 
@@ -250,7 +254,8 @@ EvdevGamepad::~EvdevGamepad() {
 
 bool EvdevGamepad::poll(int64_t utime, InputSample& out) noexcept {
   if (fd_ < 0) return false;
-  bool got = false;
+  bool got = !started_;  // the first poll reports the state read at open
+  started_ = true;
   if (!is_device_) {
     // A file of recorded records: one complete frame per poll, so frames keep their spacing.
     input_event ev{};

@@ -110,6 +110,7 @@ class EvdevGamepad : public InputDevice {
   int fd_ = -1;
   bool ok_ = true;
   bool is_device_ = false;
+  bool started_ = false;
   EvdevParser parser_;
 };
 

@@ -1,0 +1,62 @@
+// psvf-fixture: the Positive-Span Virtual Fixture at the input tick (30 ms): gamepad -> phi,
+// palm pose + trial target set -> delta*, filtered twist -> bus.
+#include <cstdio>
+#include <exception>
+
+#include "psvf/bus/nodes.hpp"
+
+namespace {
+const char* kUsage = R"(usage: psvf-fixture [options]
+  --lcm-url URL             LCM provider
+  --period S                input tick (default 0.03)
+  --c-tau C | c1,...,c6     residual attenuation until a trial sets it (default 0.2)
+  --method greedy|cone      (default greedy)
+  --capacity M              largest number of fixture vectors (default 128)
+  --input-timeout S         older gamepad samples read as zero (default 0.1)
+  --coordinated             6-D pose fixture vectors instead of [linear | rotational]
+  --rot-scale F             coordinated: weight of the rotation part (default 1)
+  --linear-gain M/S         full stick deflection (default 0.1)
+  --angular-gain RAD/S      (default 0.5)
+  --corners c11,...,c66     6 x 6 corner directions, column-major (default: Sixaxis corners)
+  --duration S              exit after S seconds
+)";
+}
+
+int main(int argc, char** argv) {
+  try {
+    psvf::bus::Args args(argc, argv);
+    if (args.has("help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    psvf::bus::install_stop_signals();
+    psvf::bus::Bus bus(args.str("lcm-url", ""));
+    psvf::bus::FixtureOptions o;
+    o.period = args.num("period", 0.03);
+    auto c = args.nums("c-tau", {0.2});
+    if (c.size() == 1) c.assign(6, c[0]);
+    if (c.size() != 6) throw std::invalid_argument("--c-tau: expected 1 or 6 values");
+    o.c_tau = Eigen::Map<Eigen::VectorXd>(c.data(), 6);
+    o.method = psvf::method_from_string(args.str("method", "greedy"));
+    o.capacity = static_cast<int>(args.num("capacity", 128));
+    o.input_timeout = args.num("input-timeout", 0.1);
+    o.coordinated = args.has("coordinated");
+    o.rot_scale = args.num("rot-scale", 1.0);
+    const double lg = args.num("linear-gain", 0.1), ag = args.num("angular-gain", 0.5);
+    auto corners = args.nums("corners", {});
+    psvf::hal::CornerMapping mapping = psvf::hal::CornerMapping::sixaxis(lg, ag);
+    if (!corners.empty()) {
+      if (corners.size() % 6 != 0) throw std::invalid_argument("--corners: expected 6 x k numbers");
+      Eigen::MatrixXd m = Eigen::Map<Eigen::MatrixXd>(corners.data(), 6, static_cast<Eigen::Index>(corners.size() / 6));
+      mapping = psvf::hal::CornerMapping(m, lg, ag);
+    }
+    const double duration = args.num("duration", 0.0);
+    if (auto u = args.unused(); !u.empty()) throw std::invalid_argument("unknown option --" + u.front());
+    psvf::bus::FixtureNode node(bus, mapping, o);
+    node.run(duration);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "psvf-fixture: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,61 @@
+// psvf-wam-control: twist -> joint velocity -> joint PID at the arm's 500 Hz, through the bus,
+// with the safety rules (twist watchdog, field validation, limits, workspace box, e-stop).
+#include <cstdio>
+#include <exception>
+
+#include "psvf/bus/nodes.hpp"
+
+namespace {
+const char* kUsage = R"(usage: psvf-wam-control [options]
+  --lcm-url URL             LCM provider
+  --robot NAME|URDF         arm model (default wam); --frame NAME (default palm)
+  --period S                control period (default 0.002)
+  --twist-timeout S         hold without a valid twist (default 0.1)
+  --max-linear M/S          twists faster than this are dropped (default 0.5)
+  --max-angular RAD/S       (default 2.0)
+  --workspace x0,y0,z0,x1,y1,z1   palm box, m (default -0.2,-0.8,-0.1,1.0,0.8,1.2)
+  --joint-margin RAD        stop this far from joint limits (default 0.05)
+  --velocity-fraction F     share of qd_max commanded (default 0.8)
+  --pid-bandwidth HZ        joint PID bandwidth (default 4)
+  --realtime                SCHED_FIFO where permitted
+  --stats-file FILE         JSON loop statistics at exit
+  --duration S              exit after S seconds
+)";
+}
+
+int main(int argc, char** argv) {
+  try {
+    psvf::bus::Args args(argc, argv);
+    if (args.has("help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    psvf::bus::install_stop_signals();
+    psvf::bus::Bus bus(args.str("lcm-url", ""));
+    psvf::bus::WamControlOptions o;
+    o.robot = args.str("robot", "wam");
+    o.frame = args.str("frame", "palm");
+    o.period = args.num("period", 0.002);
+    o.twist_timeout = args.num("twist-timeout", 0.1);
+    o.twist_limits.max_linear = args.num("max-linear", 0.5);
+    o.twist_limits.max_angular = args.num("max-angular", 2.0);
+    auto ws = args.nums("workspace", {-0.2, -0.8, -0.1, 1.0, 0.8, 1.2});
+    if (ws.size() != 6) throw std::invalid_argument("--workspace: expected 6 numbers x0,y0,z0,x1,y1,z1");
+    o.workspace_min = Eigen::Vector3d(ws[0], ws[1], ws[2]);
+    o.workspace_max = Eigen::Vector3d(ws[3], ws[4], ws[5]);
+    o.joint_margin = args.num("joint-margin", 0.05);
+    o.velocity_fraction = args.num("velocity-fraction", 0.8);
+    o.pid_bandwidth_hz = args.num("pid-bandwidth", 4.0);
+    o.stats_file = args.str("stats-file", "");
+    const bool rt = args.has("realtime");
+    const double duration = args.num("duration", 0.0);
+    if (auto u = args.unused(); !u.empty()) throw std::invalid_argument("unknown option --" + u.front());
+    psvf::bus::WamControlNode node(bus, o);
+    if (rt && !psvf::bus::enable_realtime(70)) bus.counters().add("realtime_unavailable");
+    node.run(duration);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "psvf-wam-control: %s\n", e.what());
+    return 2;
+  }
+}
