@@ -401,7 +401,8 @@ void WamControlNode::run(double max_seconds) {
 
 FixtureNode::FixtureNode(Bus& bus, hal::CornerMapping mapping, FixtureOptions options)
     : bus_(bus), mapping_(std::move(mapping)), opt_(std::move(options)),
-      fixture_(6, opt_.c_tau, opt_.method, opt_.capacity), status_(bus, opt_.process) {
+      greedy_(6, opt_.c_tau, Method::kGreedy, opt_.capacity), cone_(6, opt_.c_tau, Method::kCone, opt_.capacity),
+      fixture_(opt_.method == Method::kGreedy ? &greedy_ : &cone_), status_(bus, opt_.process) {
   delta_star_.setZero(6, opt_.capacity);
   phi_.setZero(6);
   v_.setZero(6);
@@ -457,6 +458,10 @@ Reject FixtureNode::on_target_set(const psvf_lcm::target_set_t& m, int64_t) {
     quats_.col(j).normalize();
   }
   trial_id_ = m.trial_id;
+  const Eigen::Map<const Eigen::VectorXd> c(m.c_tau, 6);
+  greedy_.set_c_tau(c);
+  cone_.set_c_tau(c);
+  fixture_ = m.method == psvf_lcm::fixture_vectors_t::METHOD_CONE ? &cone_ : &greedy_;
   bus_.counters().add("target_sets");
   return Reject::kNone;
 }
@@ -465,7 +470,10 @@ Reject FixtureNode::on_trial(const psvf_lcm::trial_event_t& m, int64_t) {
   Reject r = validate(m);
   if (r != Reject::kNone) return r;
   if (m.event == psvf_lcm::trial_event_t::START) {
-    fixture_.set_c_tau(Eigen::Map<const Eigen::VectorXd>(m.c_tau, 6));
+    const Eigen::Map<const Eigen::VectorXd> c(m.c_tau, 6);
+    greedy_.set_c_tau(c);
+    cone_.set_c_tau(c);
+    fixture_ = m.method == psvf_lcm::fixture_vectors_t::METHOD_CONE ? &cone_ : &greedy_;
     trial_id_ = m.trial_id;
   }
   return Reject::kNone;
@@ -500,7 +508,7 @@ bool FixtureNode::tick() {
     if (st == Status::kOk && mq > 0) st = fixtures::toward_orientations(quats_, q_, delta_star_.middleCols(mp, mq));
     m = mp + mq;
   }
-  if (st == Status::kOk) st = fixture_.filter(phi_, delta_star_.leftCols(m), v_);
+  if (st == Status::kOk) st = fixture_->filter(phi_, delta_star_.leftCols(m), v_);
   if (st != Status::kOk) {
     bus_.counters().add(std::string("fixture.") + to_string(st));
     v_.setZero();
@@ -525,16 +533,17 @@ bool FixtureNode::tick() {
   for (int i = 0; i < 6; ++i) {
     fv_.delta_star[i].resize(m);
     for (int j = 0; j < m; ++j) fv_.delta_star[i][j] = delta_star_(i, j);
-    fv_.c_tau[i] = fixture_.c_tau()[i];
+    fv_.c_tau[i] = fixture_->c_tau()[i];
   }
   fv_.picked.clear();
-  if (opt_.method == Method::kGreedy) {
-    for (int k = 0; k < fixture_.greedy().num_picked(); ++k) fv_.picked.push_back(fixture_.greedy().picked()[k]);
+  const bool greedy = fixture_->method() == Method::kGreedy;
+  if (greedy) {
+    for (int k = 0; k < fixture_->greedy().num_picked(); ++k) fv_.picked.push_back(fixture_->greedy().picked()[k]);
   } else {
-    for (int k = 0; k < fixture_.cone().num_active(); ++k) fv_.picked.push_back(fixture_.cone().active()[k]);
+    for (int k = 0; k < fixture_->cone().num_active(); ++k) fv_.picked.push_back(fixture_->cone().active()[k]);
   }
   fv_.num_picked = static_cast<int32_t>(fv_.picked.size());
-  fv_.method = opt_.method == Method::kGreedy ? psvf_lcm::fixture_vectors_t::METHOD_GREEDY
+  fv_.method = greedy ? psvf_lcm::fixture_vectors_t::METHOD_GREEDY
                                               : psvf_lcm::fixture_vectors_t::METHOD_CONE;
   bus_.publish(channels::kFixture, fv_);
   return true;

@@ -72,6 +72,11 @@ Reject validate(const psvf_lcm::target_set_t& m, int max_points, int max_orienta
       m.num_orientations > max_orientations || m.points.size() != static_cast<std::size_t>(m.num_points) ||
       m.orientations.size() != static_cast<std::size_t>(m.num_orientations))
     return Reject::kOutOfRange;
+  if (!all_finite(m.c_tau, 6)) return Reject::kNonFinite;
+  for (double c : m.c_tau)
+    if (c < 0.0 || c > 1.0) return Reject::kOutOfRange;
+  if (m.method != psvf_lcm::fixture_vectors_t::METHOD_GREEDY && m.method != psvf_lcm::fixture_vectors_t::METHOD_CONE)
+    return Reject::kOutOfRange;
   for (const auto& p : m.points) {
     if (p.size() != 3) return Reject::kOutOfRange;
     if (!all_finite(p)) return Reject::kNonFinite;

@@ -1,5 +1,41 @@
-"""Subcommands of this subsystem (see psvf.cli)."""
+"""Subcommands of the distributed runtime (see psvf.cli): launch, spy, record."""
+from __future__ import annotations
+
+
+def _launch(args) -> int:
+    from .launch import main_launch
+    return main_launch(args)
+
+
+def _spy(args) -> int:
+    from .tools import main_spy
+    return main_spy(args)
+
+
+def _record(args) -> int:
+    from .tools import main_record
+    return main_record(args)
 
 
 def register(subparsers) -> None:
-    """Adds this subsystem's subcommands to the ``psvf`` parser."""
+    """Adds ``launch``, ``spy`` and ``record`` to the ``psvf`` parser."""
+    p = subparsers.add_parser("launch", help="start the distributed runtime from a TOML config "
+                              "(e.g. configs/runtime/sim.toml) and supervise it")
+    p.add_argument("config", help="launch config (TOML)")
+    p.add_argument("--lcm-url", default=None, help="override [lcm].url")
+    p.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: until Ctrl-C)")
+    p.add_argument("--record", default=None, metavar="LOG", help="also record every channel to LOG with lcm-logger")
+    p.add_argument("--healthy-timeout", type=float, default=None, help="override [launch].healthy_timeout, s")
+    p.set_defaults(func=_launch)
+
+    p = subparsers.add_parser("spy", help="lcm-spy with the psvf message types on the class path")
+    p.add_argument("--lcm-url", default=None)
+    p.add_argument("--headless", action="store_true", help="run under xvfb-run")
+    p.add_argument("--print-command", action="store_true", help="print the java command and exit")
+    p.set_defaults(func=_spy)
+
+    p = subparsers.add_parser("record", help="record LCM traffic to a log (lcm-logger)")
+    p.add_argument("output", help="log file to write")
+    p.add_argument("--lcm-url", default=None)
+    p.add_argument("--channels", default=None, help="channel regex (default: all)")
+    p.set_defaults(func=_record)

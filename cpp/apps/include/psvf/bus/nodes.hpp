@@ -155,7 +155,7 @@ class WamControlNode {
 struct FixtureOptions {
   double period = 0.03;                ///< input tick, s (paper: 30 ms)
   Eigen::VectorXd c_tau = Eigen::VectorXd::Constant(6, 0.2);  ///< default c_τ until a trial sets it
-  Method method = Method::kGreedy;
+  Method method = Method::kGreedy;     ///< default method until a target set sets it
   int capacity = 128;                  ///< largest m (points + orientations)
   double input_timeout = 0.1;          ///< older gamepad samples read as zero input, s
   double pose_timeout = 0.1;           ///< older palm poses: no twist is published, s
@@ -183,7 +183,9 @@ class FixtureNode {
   Bus& bus_;
   hal::CornerMapping mapping_;
   FixtureOptions opt_;
-  PositiveSpanFixture fixture_;
+  PositiveSpanFixture greedy_;
+  PositiveSpanFixture cone_;
+  PositiveSpanFixture* fixture_;  // the one of the trial's method
   StatusPublisher status_;
   RateMeter rate_;
   std::vector<double> axes_;

@@ -33,7 +33,8 @@ Reject validate(const psvf_lcm::joint_command_t& m, const Eigen::VectorXd& tau_m
 Reject validate(const psvf_lcm::gamepad_t& m) noexcept;
 /// Position finite with |p| ≤ max_distance (m), quaternion finite with |‖q‖ − 1| ≤ 1e-3.
 Reject validate(const psvf_lcm::pose_t& m, double max_distance = 10.0) noexcept;
-/// Counts within capacity, points finite, quaternions finite and unit (±1e-3).
+/// Counts within capacity, points finite, quaternions finite and unit (±1e-3), c_τ in [0, 1],
+/// a known method.
 Reject validate(const psvf_lcm::target_set_t& m, int max_points, int max_orientations) noexcept;
 /// c_τ finite in [0, 1], known event and method.
 Reject validate(const psvf_lcm::trial_event_t& m) noexcept;

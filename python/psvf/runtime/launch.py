@@ -1,0 +1,298 @@
+"""``psvf launch``: start the distributed runtime on one host from a TOML config, wait until
+every process reports healthy on its status channel, and shut all of them down cleanly on
+Ctrl-C, SIGTERM, the end of ``--duration``, or when any one of them dies. No orphans: each child
+gets PR_SET_PDEATHSIG, so it is terminated even if the launcher itself is killed.
+
+Config (see configs/runtime/sim.toml)::
+
+    [lcm]
+    url = "udpm://239.255.76.67:7667?ttl=0"      # ttl=1 to span hosts
+
+    [launch]
+    healthy_timeout = 20.0      # s
+    shutdown_timeout = 3.0      # s between SIGTERM and SIGKILL
+
+    [processes.hal]             # started in table order
+    binary = "psvf-hal"         # looked up with psvf.runtime.paths.find_binary
+    args = ["--input", "sim", "--input-axes", "1,0,0,0,0,0"]
+    status = "psvf-hal"         # name on the status channel (default: the binary name)
+
+    [trial]                     # optional: published once everything is healthy
+    trial_id = 1
+    c_tau = 0.2                 # scalar or 6 values
+    method = "greedy"
+    points = [[0.5, 0.0, 0.5]]            # and/or
+    cube = { center = [0.5, 0.0, 0.5], half_size = 0.05 }
+    orientations = [[0, 0, 0, 1]]         # x, y, z, w
+"""
+from __future__ import annotations
+
+import ctypes
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import lcm
+import psvf_lcm
+
+from . import messages, paths
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _child_setup() -> None:  # runs in the child between fork and exec
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+@dataclass
+class ProcessSpec:
+    name: str
+    binary: str
+    args: list[str] = field(default_factory=list)
+    status: str = ""
+
+
+@dataclass
+class LaunchConfig:
+    url: str = paths.DEFAULT_URL
+    processes: list[ProcessSpec] = field(default_factory=list)
+    healthy_timeout: float = 20.0
+    shutdown_timeout: float = 3.0
+    trial: dict | None = None
+
+    @staticmethod
+    def load(path: str | Path) -> "LaunchConfig":
+        """Reads a TOML launch config; ValueError naming the file and the bad entry."""
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as e:
+            raise ValueError(f"launch config {path}: {e}") from e
+        return LaunchConfig.from_dict(data, str(path))
+
+    @staticmethod
+    def from_dict(data: dict, source: str = "<dict>") -> "LaunchConfig":
+        cfg = LaunchConfig()
+        cfg.url = data.get("lcm", {}).get("url", cfg.url)
+        launch = data.get("launch", {})
+        cfg.healthy_timeout = float(launch.get("healthy_timeout", cfg.healthy_timeout))
+        cfg.shutdown_timeout = float(launch.get("shutdown_timeout", cfg.shutdown_timeout))
+        procs = data.get("processes", {})
+        if not procs:
+            raise ValueError(f"launch config {source}: no [processes.*] tables")
+        for name, p in procs.items():
+            if "binary" not in p:
+                raise ValueError(f"launch config {source}: processes.{name} has no 'binary'")
+            args = p.get("args", [])
+            if not isinstance(args, list) or not all(isinstance(a, str) for a in args):
+                raise ValueError(f"launch config {source}: processes.{name}.args must be a list of strings")
+            cfg.processes.append(ProcessSpec(name, p["binary"], list(args), p.get("status", p["binary"])))
+        cfg.trial = data.get("trial")
+        return cfg
+
+
+def target_set_from_trial(trial: dict) -> psvf_lcm.target_set_t:
+    """The target_set_t of a [trial] table (points, cube vertices and orientations)."""
+    pts = [list(map(float, p)) for p in trial.get("points", [])]
+    cube = trial.get("cube")
+    if cube:
+        c = [float(x) for x in cube["center"]]
+        h = float(cube["half_size"])
+        pts += [[c[0] + sx * h, c[1] + sy * h, c[2] + sz * h]
+                for sx, sy, sz in itertools.product((-1, 1), repeat=3)]
+    quats = [list(map(float, q)) for q in trial.get("orientations", [])]
+    c_tau = trial.get("c_tau", 0.2)
+    c_tau = [float(c_tau)] * 6 if not isinstance(c_tau, list) else [float(x) for x in c_tau]
+    if len(c_tau) != 6:
+        raise ValueError(f"trial.c_tau: expected 1 or 6 values, got {len(c_tau)}")
+    method = trial.get("method", "greedy")
+    if method not in ("greedy", "cone"):
+        raise ValueError(f"trial.method: expected 'greedy' or 'cone', got {method!r}")
+    m = psvf_lcm.target_set_t()
+    m.utime = int(time.time() * 1e6)
+    m.trial_id = int(trial.get("trial_id", 1))
+    m.num_points = len(pts)
+    m.points = pts
+    m.num_orientations = len(quats)
+    m.orientations = quats
+    m.c_tau = c_tau
+    m.method = 0 if method == "greedy" else 1
+    return m
+
+
+class StatusMonitor:
+    """Listens to every PSVF_STATUS_* channel in a background thread."""
+
+    def __init__(self, url: str):
+        self.lc = lcm.LCM(url)
+        self.latest: dict[str, tuple[float, psvf_lcm.status_t]] = {}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self.lc.subscribe(messages.STATUS_PREFIX + ".*", self._on_status)
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._thread.start()
+
+    def _on_status(self, channel: str, data: bytes) -> None:
+        try:
+            s = psvf_lcm.status_t.decode(data)
+        except Exception:
+            return  # garbage on a status channel is ignored
+        with self._lock:
+            self.latest[s.process] = (time.monotonic(), s)
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            self.lc.handle_timeout(50)
+
+    def state(self, process: str, max_age: float = 1.0) -> int | None:
+        with self._lock:
+            entry = self.latest.get(process)
+        if entry is None or time.monotonic() - entry[0] > max_age:
+            return None
+        return entry[1].state
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=1.0)
+
+
+class Launcher:
+    """Starts, watches and stops the processes of a LaunchConfig."""
+
+    def __init__(self, config: LaunchConfig, record: str | None = None, log=sys.stderr,
+                 quiet_children: bool = False):
+        self.config = config
+        self.record = record
+        self.log = log
+        self.quiet_children = quiet_children
+        self.children: dict[str, subprocess.Popen] = {}
+        self.monitor: StatusMonitor | None = None
+        self._stop_reason: str | None = None
+
+    def _say(self, msg: str) -> None:
+        if self.log:
+            print(f"[psvf launch] {msg}", file=self.log, flush=True)
+
+    def _spawn(self, name: str, argv: list[str]) -> None:
+        out = subprocess.DEVNULL if self.quiet_children else None
+        self.children[name] = subprocess.Popen(argv, preexec_fn=_child_setup, stdout=out, stderr=None)
+        self._say(f"started {name} (pid {self.children[name].pid}): {' '.join(argv)}")
+
+    def start(self) -> None:
+        self.monitor = StatusMonitor(self.config.url)
+        if self.record:
+            self._spawn("lcm-logger", ["lcm-logger", "-q", "-f", f"--lcm-url={self.config.url}", self.record])
+        for p in self.config.processes:
+            argv = [str(paths.find_binary(p.binary)), "--lcm-url", self.config.url, *p.args]
+            self._spawn(p.name, argv)
+
+    def dead(self) -> list[tuple[str, int]]:
+        return [(n, c.returncode) for n, c in self.children.items() if c.poll() is not None]
+
+    def wait_healthy(self) -> bool:
+        """Waits until every process reports HEALTHY; False on timeout or if one dies."""
+        deadline = time.monotonic() + self.config.healthy_timeout
+        pending = {p.status for p in self.config.processes}
+        while time.monotonic() < deadline and self._stop_reason is None:
+            if self.dead():
+                return False
+            pending = {s for s in pending if self.monitor.state(s) != psvf_lcm.status_t.HEALTHY}
+            if not pending:
+                self._say("all processes healthy")
+                return True
+            time.sleep(0.05)
+        self._say(f"not healthy after {self.config.healthy_timeout:.1f} s: {', '.join(sorted(pending))}")
+        return False
+
+    def stop(self) -> None:
+        """SIGTERM to every child still running, SIGKILL after shutdown_timeout; reaps all."""
+        for name, c in reversed(list(self.children.items())):
+            if c.poll() is None:
+                c.send_signal(signal.SIGTERM)
+        deadline = time.monotonic() + self.config.shutdown_timeout
+        for name, c in self.children.items():
+            try:
+                c.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                self._say(f"{name} did not stop: SIGKILL")
+                c.kill()
+                c.wait()
+        if self.monitor:
+            self.monitor.close()
+        self._say("stopped")
+
+    def run(self, duration: float = 0.0) -> int:
+        """Starts everything, waits for health, runs until duration/signal/death. Returns an exit code."""
+        previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+
+        def on_signal(signum, frame):
+            self._stop_reason = signal.Signals(signum).name
+
+        for s in previous:
+            signal.signal(s, on_signal)
+        code = 0
+        try:
+            self.start()
+            if not self.wait_healthy():
+                dead = self.dead()
+                if dead:
+                    self._say("died during start-up: " + ", ".join(f"{n} (exit {c})" for n, c in dead))
+                return 0 if self._stop_reason else 1
+            trial_lc = None
+            target_set = None
+            if self.config.trial:
+                trial_lc = lcm.LCM(self.config.url)
+                target_set = target_set_from_trial(self.config.trial)
+                ev = psvf_lcm.trial_event_t()
+                ev.utime = int(time.time() * 1e6)
+                ev.trial_id = target_set.trial_id
+                ev.event = psvf_lcm.trial_event_t.START
+                ev.c_tau = list(target_set.c_tau)
+                ev.method = target_set.method
+                trial_lc.publish("PSVF_TARGET_SET", target_set.encode())
+                trial_lc.publish("PSVF_TRIAL", ev.encode())
+                self._say(f"trial {target_set.trial_id}: {target_set.num_points} points, "
+                          f"{target_set.num_orientations} orientations")
+            t0 = time.monotonic()
+            last_pub = t0
+            while self._stop_reason is None:
+                dead = self.dead()
+                if dead:
+                    self._say("process died: " + ", ".join(f"{n} (exit {c})" for n, c in dead) +
+                              "; shutting down")
+                    code = 1
+                    break
+                now = time.monotonic()
+                if duration > 0 and now - t0 >= duration:
+                    break
+                if trial_lc is not None and now - last_pub >= 0.5:  # the target set is state: republish
+                    target_set.utime = int(time.time() * 1e6)
+                    trial_lc.publish("PSVF_TARGET_SET", target_set.encode())
+                    last_pub = now
+                time.sleep(0.02)
+            if self._stop_reason:
+                self._say(f"{self._stop_reason}: shutting down")
+            return code
+        finally:
+            self.stop()
+            for s, h in previous.items():
+                signal.signal(s, h)
+
+
+def main_launch(args) -> int:
+    cfg = LaunchConfig.load(args.config)
+    if args.lcm_url:
+        cfg.url = args.lcm_url
+    if args.healthy_timeout is not None:
+        cfg.healthy_timeout = args.healthy_timeout
+    return Launcher(cfg, record=args.record).run(duration=args.duration)

@@ -1,0 +1,80 @@
+"""Where the runtime's installed pieces are: the control binaries, the generated Java types
+(psvf_lcm.jar, for lcm-spy) and the system LCM jars.
+
+Lookup order for binaries and the jar: the environment variable (``PSVF_BIN_DIR`` /
+``PSVF_LCM_JAR``), then the copies installed inside the ``psvf`` package (``psvf/bin``,
+``psvf/share``, in any ``sys.path`` entry), then the build tree (``build/`` of the source
+checkout, or ``PSVF_BUILD``); the newest existing file wins among the last two, so a rebuilt
+tree is never shadowed by a stale install.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+from pathlib import Path
+
+BINARIES = ("psvf-hal", "psvf-wam-control", "psvf-fixture")
+SYSTEM_JARS = ("/usr/share/java/lcm.jar", "/usr/share/java/jchart2d.jar")
+DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+_REPO = Path(__file__).resolve().parents[3]
+
+
+def _build_dir() -> Path:
+    return Path(os.environ.get("PSVF_BUILD", _REPO / "build"))
+
+
+def _package_dirs(sub: str) -> list[Path]:
+    out = []
+    for entry in sys.path:
+        if entry:
+            p = Path(entry) / "psvf" / sub
+            if p.is_dir():
+                out.append(p)
+    return out
+
+
+def _newest(paths: list[Path]) -> Path | None:
+    existing = [p for p in paths if p.is_file()]
+    if not existing:
+        return None
+    return max(existing, key=lambda p: p.stat().st_mtime)
+
+
+def find_binary(name: str) -> Path:
+    """Path of a psvf control binary (``psvf-hal``, ...); FileNotFoundError if absent."""
+    env = os.environ.get("PSVF_BIN_DIR")
+    if env:
+        p = Path(env) / name
+        if p.is_file():
+            return p
+        raise FileNotFoundError(f"{name}: not in PSVF_BIN_DIR={env}")
+    found = _newest([d / name for d in _package_dirs("bin")] + [_build_dir() / "cpp" / "apps" / name])
+    if found:
+        return found
+    which = shutil.which(name)
+    if which:
+        return Path(which)
+    raise FileNotFoundError(f"{name}: not installed in the psvf package, not in {_build_dir()}/cpp/apps "
+                            "and not on PATH (run scripts/bootstrap)")
+
+
+def find_lcm_jar() -> Path:
+    """Path of psvf_lcm.jar, the generated Java message types."""
+    env = os.environ.get("PSVF_LCM_JAR")
+    if env:
+        if Path(env).is_file():
+            return Path(env)
+        raise FileNotFoundError(f"PSVF_LCM_JAR={env} does not exist")
+    found = _newest([d / "psvf_lcm.jar" for d in _package_dirs("share")] +
+                    [_build_dir() / "lcmtypes" / "psvf_lcm.jar"])
+    if found:
+        return found
+    raise FileNotFoundError("psvf_lcm.jar: not installed in the psvf package nor in the build tree "
+                            "(run scripts/bootstrap)")
+
+
+def spy_classpath() -> str:
+    """Class path for lcm-spy: the system LCM jars plus the project's types."""
+    return os.pathsep.join([*SYSTEM_JARS, str(find_lcm_jar())])

@@ -1,0 +1,47 @@
+"""``psvf spy`` (lcm-spy with the project's types) and ``psvf record`` (lcm-logger)."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+from . import paths
+
+
+def spy_command(url: str | None = None) -> list[str]:
+    """The java command line that runs lcm-spy with psvf_lcm.jar on the class path.
+
+    Debian's /usr/bin/lcm-spy does not start on Java 17, so lcm.spy.Spy is run directly.
+    """
+    cmd = ["java", "-Djava.net.preferIPv4Stack=true", "-cp", paths.spy_classpath(), "lcm.spy.Spy"]
+    if url:
+        cmd += ["--lcm-url", url]
+    return cmd
+
+
+def main_spy(args) -> int:
+    cmd = spy_command(args.lcm_url)
+    if args.headless:
+        cmd = ["xvfb-run", "-a", *cmd]
+    if args.print_command:
+        print(" ".join(cmd))
+        return 0
+    return subprocess.call(cmd)
+
+
+def record_command(path: str, url: str | None = None, channels: str | None = None) -> list[str]:
+    cmd = ["lcm-logger", "-f"]
+    if url:
+        cmd.append(f"--lcm-url={url}")
+    if channels:
+        cmd.append(f"--channel={channels}")
+    return cmd + [path]
+
+
+def main_record(args) -> int:
+    cmd = record_command(args.output, args.lcm_url, args.channels)
+    print(f"[psvf record] {' '.join(cmd)} (Ctrl-C to stop)", file=sys.stderr)
+    try:
+        return subprocess.call(cmd)
+    except KeyboardInterrupt:
+        return 0
