@@ -198,7 +198,7 @@ void HalNode::run(double max_seconds) {
   const int64_t start = monotonic_ns();
   int64_t next = start;
   status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
-  while (!stop_requested()) {
+  while (!stop_requested() && !stop_) {
     next += period;
     bus_.handle_until(next - 150'000);
     sleep_until(next, 100'000);
@@ -382,7 +382,7 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
 void WamControlNode::run(double max_seconds) {
   const int64_t start = monotonic_ns();
   status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
-  while (!stop_requested()) {
+  while (!stop_requested() && !stop_) {
     bus_.handle_until(monotonic_ns() + 20'000'000);
     const int64_t now = monotonic_ns();
     faults_.clear();
@@ -554,7 +554,7 @@ void FixtureNode::run(double max_seconds) {
   const int64_t start = monotonic_ns();
   int64_t next = start;
   status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
-  while (!stop_requested()) {
+  while (!stop_requested() && !stop_) {
     next += period;
     bus_.handle_until(next);
     tick();

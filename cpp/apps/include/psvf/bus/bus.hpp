@@ -121,6 +121,8 @@ Reject safe_decode(const void* data, int size, T& out) noexcept {
 /// a handler may return a Reject to have the message counted as dropped for that reason.
 class Bus {
  public:
+  /// Messages LCM queues per subscription before it drops the oldest (LCM's default is 30).
+  static constexpr int kQueueCapacity = 256;
   /// \param[in] url  LCM provider URL, e.g. "udpm://239.255.76.67:7667?ttl=0" ("" = LCM default)
   /// Throws std::runtime_error if LCM cannot be initialised.
   explicit Bus(const std::string& url);
@@ -141,7 +143,8 @@ class Bus {
       if (r != Reject::kNone) return r;
       return handler(msg, recv_utime);
     };
-    lcm_.subscribe(channel, &Handler::on_message, sub.get());
+    lcm::Subscription* s = lcm_.subscribe(channel, &Handler::on_message, sub.get());
+    if (s) s->setQueueCapacity(kQueueCapacity);
     handlers_.push_back(std::move(sub));
   }
 

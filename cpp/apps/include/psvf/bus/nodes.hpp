@@ -54,8 +54,10 @@ class HalNode {
   /// Any device may be null (not run). Subscribes WAM_COMMAND, DENSO_COMMAND, PSVF_ESTOP.
   HalNode(Bus& bus, std::unique_ptr<hal::ArmDevice> arm, std::unique_ptr<hal::TargetPositioner> positioner,
           std::unique_ptr<hal::InputDevice> input, HalOptions options);
-  /// Runs until SIGINT/SIGTERM (or `max_seconds` > 0 elapsed).
+  /// Runs until SIGINT/SIGTERM, request_stop() or `max_seconds` > 0 elapsed.
   void run(double max_seconds = 0.0);
+  /// Makes run() return (thread-safe).
+  void request_stop() noexcept { stop_ = true; }
   /// One period (exposed for tests).
   void tick();
   const LoopStats& stats() const noexcept { return stats_; }
@@ -85,6 +87,7 @@ class HalNode {
   int64_t input_seq_ = 0;
   psvf_lcm::joint_state_t state_msg_;
   std::vector<std::string> faults_;
+  std::atomic<bool> stop_{false};
 };
 
 // ------------------------------------------------------------------ WAM control
@@ -111,8 +114,10 @@ struct WamControlOptions {
 class WamControlNode {
  public:
   WamControlNode(Bus& bus, WamControlOptions options);
-  /// Handles messages until SIGINT/SIGTERM (or `max_seconds` > 0 elapsed).
+  /// Handles messages until SIGINT/SIGTERM, request_stop() or `max_seconds` > 0 elapsed.
   void run(double max_seconds = 0.0);
+  /// Makes run() return (thread-safe).
+  void request_stop() noexcept { stop_ = true; }
   int8_t mode() const noexcept { return mode_; }
   bool estop_latched() const noexcept { return estop_; }
   const LoopStats& stats() const noexcept { return stats_; }
@@ -148,6 +153,7 @@ class WamControlNode {
   psvf_lcm::joint_command_t cmd_;
   psvf_lcm::pose_t palm_;
   std::vector<std::string> faults_;
+  std::atomic<bool> stop_{false};
 };
 
 // ------------------------------------------------------------------ fixture
@@ -172,6 +178,8 @@ class FixtureNode {
  public:
   FixtureNode(Bus& bus, hal::CornerMapping mapping, FixtureOptions options);
   void run(double max_seconds = 0.0);
+  /// Makes run() return (thread-safe).
+  void request_stop() noexcept { stop_ = true; }
   /// One input tick (exposed for tests). Returns false when no twist was published.
   bool tick();
 
@@ -201,6 +209,7 @@ class FixtureNode {
   int64_t seq_ = 0;
   psvf_lcm::fixture_vectors_t fv_;
   std::vector<std::string> faults_;
+  std::atomic<bool> stop_{false};
 };
 
 }  // namespace psvf::bus
