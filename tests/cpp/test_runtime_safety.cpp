@@ -175,8 +175,12 @@ TEST(RuntimeSafety, TwistWatchdogHoldsAfter100msAndResumes) {
   // with HOLD, every state well within 100 ms with TRACK.
   for (const auto& m : c) {
     const double dt = ms_after_twist(m);
-    if (dt > 102.0) EXPECT_EQ(m.mode, Cmd::MODE_HOLD) << dt;
-    if (dt < 95.0) EXPECT_EQ(m.mode, Cmd::MODE_TRACK) << dt;
+    if (dt > 102.0) {
+      EXPECT_EQ(int(m.mode), int(Cmd::MODE_HOLD)) << dt;
+    }
+    if (dt < 95.0) {
+      EXPECT_EQ(int(m.mode), int(Cmd::MODE_TRACK)) << dt;
+    }
   }
   EXPECT_LE(ms_after_twist(c[first_hold - 1]), 102.0);
   EXPECT_TRUE(all_mode(c, Cmd::MODE_HOLD, first_hold));
