@@ -299,8 +299,16 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
     mode = psvf_lcm::joint_command_t::MODE_TRACK;
   }
   if (mode != psvf_lcm::joint_command_t::MODE_TRACK && mode_ == psvf_lcm::joint_command_t::MODE_TRACK) {
-    pid_->reset(q_);  // stop here: setpoint = measured position, zero velocity reference
+    braking_ = true;
     bus_.counters().add(mode == psvf_lcm::joint_command_t::MODE_ESTOP ? "mode.estop" : "mode.hold_timeout");
+  }
+  if (mode == psvf_lcm::joint_command_t::MODE_TRACK) braking_ = false;
+  if (braking_) {
+    // Stop, then hold: while the arm still moves, the setpoint follows the measured position
+    // (pure velocity damping, no spring back to where the stop began); once every joint is
+    // below 0.01 rad/s the setpoint stays where the arm came to rest.
+    pid_->reset(q_);
+    if (qd_.cwiseAbs().maxCoeff() < 0.01) braking_ = false;
   }
   mode_ = mode;
 

@@ -147,6 +147,7 @@ class WamControlNode {
   int64_t last_used_twist_seq_ = -1;
   int64_t reset_ns_ = 0;
   bool estop_ = false;
+  bool braking_ = false;
   int8_t mode_ = 0;
   int64_t seq_ = 0;
   int64_t last_state_ns_ = 0;

@@ -1,0 +1,55 @@
+"""Killing psvf-fixture mid-motion stops the simulated palm within 150 ms (the controller's
+100 ms twist watchdog, then a hold); restarting it resumes control."""
+import signal
+import time
+
+import numpy as np
+
+from runtime_support import Collector, Procs, palm_speed, private_url, wait_for, wait_healthy
+
+SPEED = 0.1  # m/s: full stick up with c_tau = 1 and no target set (v = phi)
+
+
+def _speed_at(col, t0, t1):
+    s = [v for t, v in palm_speed(col.get("WAM_PALM")) if t0 <= t <= t1]
+    return float(np.median(s)) if s else float("nan")
+
+
+def test_killing_the_fixture_stops_the_palm_and_restart_resumes():
+    url = private_url()
+    procs, col = Procs(url), Collector(url, "WAM_PALM|WAM_COMMAND|PSVF_STATUS_.*|PSVF_TWIST")
+    fixture_args = ("--c-tau", "1", "--period", "0.03")
+    try:
+        procs.start("psvf-hal", "--positioner", "none", "--input", "sim", "--input-axes", "1,0,0,0,0,0")
+        procs.start("psvf-wam-control")
+        procs.start("psvf-fixture", *fixture_args)
+        assert wait_healthy(col, ["psvf-hal", "psvf-wam-control", "psvf-fixture"])
+        time.sleep(1.0)
+        now = time.time()
+        moving = _speed_at(col, now - 0.3, now)
+        assert abs(moving - SPEED) < 0.15 * SPEED, moving
+
+        procs.kill("psvf-fixture", signal.SIGKILL)
+        t_kill = time.time()
+        time.sleep(0.6)
+        speeds = [(t, v) for t, v in palm_speed(col.get("WAM_PALM")) if t >= t_kill - 0.05]
+        # Stopped: below 5 % of the motion speed, and staying there.
+        threshold = 0.05 * SPEED
+        still = [t for t, v in speeds if v < threshold]
+        assert still, "palm never stopped"
+        t_stop = next(t for t, v in speeds if v < threshold and all(w < threshold for s, w in speeds if s >= t))
+        assert t_stop - t_kill <= 0.150, f"palm stopped {1e3 * (t_stop - t_kill):.0f} ms after the kill"
+        assert t_stop - t_kill >= 0.05  # it was moving until the watchdog fired, not stopped by chance
+        modes = [m.mode for t, m in col.get("WAM_COMMAND") if t > t_kill + 0.2]
+        assert modes and set(modes) == {0}  # MODE_HOLD
+
+        procs.start("psvf-fixture", *fixture_args)
+        t_restart = time.time()
+        assert wait_for(lambda: _speed_at(col, time.time() - 0.2, time.time()) > 0.85 * SPEED, 5.0)
+        resumed = _speed_at(col, time.time() - 0.2, time.time())
+        assert abs(resumed - SPEED) < 0.15 * SPEED
+        assert time.time() - t_restart < 5.0
+        assert all(procs.alive().values())
+    finally:
+        procs.close()
+        col.close()
