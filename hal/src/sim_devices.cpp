@@ -15,7 +15,7 @@ Eigen::VectorXd SimWam::home() {
   return q;
 }
 
-SimWam::SimWam(const std::string& robot, const Eigen::VectorXd& q0, double sim_rate_hz, double period) {
+SimWam::SimWam(const std::string& robot, const Eigen::VectorXd& q0, double sim_rate_hz) {
   if (!(sim_rate_hz >= 500.0) || !std::isfinite(sim_rate_hz))
     throw std::invalid_argument("sim_rate_hz: must be >= 500, got " + std::to_string(sim_rate_hz));
   model_ = std::make_unique<RobotModel>(robot_urdf_path(robot), "palm");
@@ -26,13 +26,13 @@ SimWam::SimWam(const std::string& robot, const Eigen::VectorXd& q0, double sim_r
                                 std::to_string(q.size()));
   sim_ = std::make_unique<ArmSim>(*model_, 1.0 / sim_rate_hz);
   sim_->set_state(q, Eigen::VectorXd::Zero(n));
-  hold_pid_ = std::make_unique<JointPid>(*model_, JointPidGains::from_model(*model_, 4.0), period);
+  hold_pid_ = std::make_unique<JointPid>(*model_, JointPidGains::from_model(*model_, 4.0), 1.0 / sim_rate_hz);
   hold_pid_->reset(q);
   limits_ = {model_->q_min(), model_->q_max(), model_->qd_max(), model_->tau_max()};
   tau_.setZero(n);
   zero_.setZero(n);
   holding_ = true;
-  hold();
+  braking_ = false;
 }
 
 Status SimWam::command_torque(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept {
@@ -51,15 +51,26 @@ Status SimWam::command_torque(const Eigen::Ref<const Eigen::VectorXd>& tau) noex
 
 void SimWam::hold() noexcept {
   if (!holding_) {
-    hold_pid_->reset(sim_->q());
+    braking_ = true;
     holding_ = true;
   }
-  hold_pid_->update(zero_, sim_->q(), sim_->qd(), tau_);
 }
 
 void SimWam::advance(double dt) noexcept {
   const int steps = std::max(1, static_cast<int>(std::lround(dt / sim_->dt())));
-  for (int i = 0; i < steps; ++i) sim_->step(tau_);
+  for (int i = 0; i < steps; ++i) {
+    if (holding_) {
+      // The device's own hold runs at the dynamics rate (the WAM's pucks servo faster than
+      // the 500 Hz bus loop): brake, with the setpoint following the arm, until every joint is
+      // below 0.01 rad/s, then hold there.
+      if (braking_) {
+        hold_pid_->reset(sim_->q());
+        if (sim_->qd().cwiseAbs().maxCoeff() < 0.01) braking_ = false;
+      }
+      hold_pid_->update(zero_, sim_->q(), sim_->qd(), tau_);
+    }
+    sim_->step(tau_);
+  }
 }
 
 void SimWam::read(JointState& out) noexcept {

@@ -16,17 +16,16 @@
 
 namespace psvf::hal {
 
-/// Simulated Barrett WAM: torques in, joint state out.
+/// Simulated Barrett WAM: torques in, joint state out. hold() brakes and holds with a JointPid
+/// servoed at the dynamics rate, as the WAM's pucks do below the 500 Hz bus loop.
 class SimWam : public ArmDevice {
  public:
   /// Home pose of the WAM (rad): elbow bent, palm in front of the base, away from singularities.
   static Eigen::VectorXd home();
   /// \param[in] robot        URDF name or path ("wam")
   /// \param[in] q0           initial joints (dim n, rad); empty: home()
-  /// \param[in] sim_rate_hz  dynamics integration rate, Hz (≥ 500)
-  /// \param[in] period       control period of the device hold, s
-  SimWam(const std::string& robot = "wam", const Eigen::VectorXd& q0 = {}, double sim_rate_hz = 2000.0,
-         double period = 0.002);
+  /// \param[in] sim_rate_hz  dynamics integration rate, Hz (≥ 500); the device hold runs at it too
+  SimWam(const std::string& robot = "wam", const Eigen::VectorXd& q0 = {}, double sim_rate_hz = 2000.0);
   std::string name() const override { return "sim-wam"; }
   int num_joints() const override { return model_->n_joints(); }
   const JointLimits& limits() const override { return limits_; }
@@ -44,6 +43,7 @@ class SimWam : public ArmDevice {
   JointLimits limits_;
   Eigen::VectorXd tau_, zero_;
   bool holding_ = false;
+  bool braking_ = false;
 };
 
 /// Simulated DENSO VS060 carrying the grasp target, its base at `base` in the world frame.
