@@ -1,0 +1,107 @@
+"""lcm-spy starts headless (Xvfb) with the project's generated jar and decodes every psvf
+channel; `psvf spy --headless` starts and keeps running. A screenshot of the run is saved
+(and copied to $PSVF_SPY_SCREENSHOT when set, e.g. docs/img/runtime_lcm_spy.png)."""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import psvf_lcm
+
+from psvf.runtime import messages, paths, tools
+from runtime_support import private_url
+
+HERE = Path(__file__).resolve().parent
+XVFB = ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24"]
+
+
+def sample(cls):
+    m = cls()
+    m.utime = int(time.time() * 1e6)
+    if cls is psvf_lcm.gamepad_t:
+        m.num_axes, m.axes, m.device = 6, [1.0, 0, 0, 0, 0, 0], "sim"
+    elif cls is psvf_lcm.twist_cmd_t:
+        m.phi, m.v = [0.06, 0.06, 0.06, 0, 0, 0], [0.05, 0.02, 0.0, 0, 0, 0]
+    elif cls is psvf_lcm.target_set_t:
+        m.num_points, m.points, m.c_tau = 2, [[0.5, 0, 0.4], [0.5, 0.1, 0.4]], [0.2] * 6
+    elif cls is psvf_lcm.fixture_vectors_t:
+        m.m, m.delta_star, m.c_tau = 2, [[0.1, 0.2]] * 3 + [[0.0, 0.0]] * 3, [0.2] * 6
+    elif cls in (psvf_lcm.joint_state_t, psvf_lcm.joint_command_t):
+        m.num_joints = 7
+        for f in ("position", "velocity", "effort", "torque", "position_desired", "velocity_desired"):
+            if f in cls.__slots__:
+                setattr(m, f, [0.1 * i for i in range(7)])
+    elif cls is psvf_lcm.pose_t:
+        m.position, m.orientation = [0.4, 0.0, 0.5], [0, 0, 0, 1]
+    elif cls is psvf_lcm.status_t:
+        m.process, m.state, m.loop_rate_hz = "test", 1, 500.0
+    elif cls is psvf_lcm.trial_event_t:
+        m.event, m.c_tau = 1, [0.2] * 6
+    elif cls is psvf_lcm.estop_t:
+        m.source = "test"
+    return m.encode()
+
+
+def _publisher(url, stop, channels):
+    import lcm
+    lc = lcm.LCM(url)
+    while not stop.is_set():
+        for ch, cls in channels.items():
+            lc.publish(ch, sample(cls))
+        time.sleep(0.05)
+
+
+def test_lcm_spy_decodes_every_channel_headless(tmp_path):
+    url = private_url()
+    build = tmp_path / "classes"
+    build.mkdir()
+    subprocess.run(["javac", "-cp", paths.spy_classpath(), "-d", str(build), str(HERE / "spy" / "SpyCheck.java")],
+                   check=True)
+    channels = dict(messages.CHANNELS)
+    channels[messages.status_channel("psvf-hal")] = psvf_lcm.status_t
+    stop = threading.Event()
+    pub = threading.Thread(target=_publisher, args=(url, stop, channels), daemon=True)
+    pub.start()
+    png = tmp_path / "spy.png"
+    try:
+        cp = tools.spy_command(url)
+        java = cp[:cp.index("lcm.spy.Spy")]
+        java[java.index("-cp") + 1] += os.pathsep + str(build)
+        out = subprocess.run(XVFB + java + ["lcm.spy.SpyCheck", url, "5", str(png), "WAM_PALM"],
+                             capture_output=True, text=True, timeout=60)
+    finally:
+        stop.set()
+        pub.join()
+    assert out.returncode == 0, out.stderr[-2000:]
+    seen = {}
+    for line in out.stdout.splitlines():
+        if line.startswith("CHANNEL "):
+            _, name, cls, n, err = line.split()
+            seen[name] = (cls, int(n), int(err))
+    for ch, cls in channels.items():
+        assert ch in seen, f"lcm-spy did not list {ch}"
+        decoded, n, errors = seen[ch]
+        assert decoded == f"psvf_lcm.{cls.__name__}", (ch, decoded)
+        assert n > 10 and errors == 0, (ch, n, errors)
+    assert png.stat().st_size > 10_000  # a real picture, not an empty screen
+    dest = os.environ.get("PSVF_SPY_SCREENSHOT")
+    if dest:
+        shutil.copy(png, dest)
+
+
+def test_psvf_spy_command_starts_headless():
+    url = private_url()
+    cmd = [sys.executable, "-m", "psvf.cli", "spy", "--headless", "--lcm-url", url]
+    printed = subprocess.run(cmd + ["--print-command"], capture_output=True, text=True, check=True).stdout
+    assert str(paths.find_lcm_jar()) in printed and "lcm.spy.Spy" in printed
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        time.sleep(4.0)
+        assert p.poll() is None, p.stdout.read().decode()[-2000:]
+    finally:
+        os.killpg(p.pid, signal.SIGTERM)
+        p.wait(timeout=10)
