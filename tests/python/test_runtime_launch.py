@@ -1,0 +1,132 @@
+"""`psvf launch`: when one process dies the others are shut down (no orphans, even when the
+launcher itself is killed); a process that never gets healthy fails the launch; config errors
+are named."""
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from psvf.runtime.launch import LaunchConfig, target_set_from_trial
+from runtime_support import private_url, wait_for
+
+BASE = """
+[lcm]
+url = "{url}"
+[launch]
+healthy_timeout = {timeout}
+shutdown_timeout = 2.0
+[processes.hal]
+binary = "psvf-hal"
+args = ["--positioner", "none", "--input-axes", "0,0,0,0,0,0"]
+[processes.wam_control]
+binary = "psvf-wam-control"
+[processes.fixture]
+binary = "psvf-fixture"
+args = [{fixture_args}]
+"""
+
+
+def _gone(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split()[2] == "Z"
+    except FileNotFoundError:
+        return True
+
+
+def _launch(tmp_path, *extra, timeout=20.0, fixture_args="", **kw):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(BASE.format(url=private_url(), timeout=timeout, fixture_args=fixture_args))
+    return subprocess.Popen([sys.executable, "-m", "psvf.cli", "launch", str(cfg), *extra],
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _pids(err):
+    return [int(p) for p in re.findall(r"\(pid (\d+)\)", err)]
+
+
+def test_one_process_dying_shuts_everything_down(tmp_path):
+    # The fixture exits by itself after 3 s: the launcher must stop the rest and fail.
+    p = _launch(tmp_path, fixture_args='"--duration", "3"')
+    _, err = p.communicate(timeout=40)
+    assert p.returncode == 1, err
+    assert "all processes healthy" in err
+    assert re.search(r"process died: fixture \(exit 0\)", err), err
+    pids = _pids(err)
+    assert len(pids) == 3
+    assert all(_gone(pid) for pid in pids)
+
+
+def test_killing_the_launcher_leaves_no_orphans(tmp_path):
+    p = _launch(tmp_path)
+    lines = []
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        line = p.stderr.readline()
+        lines.append(line)
+        if "all processes healthy" in line:
+            break
+    pids = _pids("".join(lines))
+    assert len(pids) == 3 and not any(_gone(pid) for pid in pids)
+    p.kill()  # SIGKILL: no chance to clean up; PR_SET_PDEATHSIG takes the children down
+    p.wait()
+    assert wait_for(lambda: all(_gone(pid) for pid in pids), 5.0), [pid for pid in pids if not _gone(pid)]
+
+
+def test_a_process_that_never_gets_healthy_fails_the_launch(tmp_path):
+    # Without the HAL there is no joint state: the controller and the fixture stay degraded.
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(f"""
+[lcm]
+url = "{private_url()}"
+[launch]
+healthy_timeout = 2.0
+[processes.wam_control]
+binary = "psvf-wam-control"
+[processes.fixture]
+binary = "psvf-fixture"
+""")
+    t0 = time.monotonic()
+    out = subprocess.run([sys.executable, "-m", "psvf.cli", "launch", str(cfg)], capture_output=True, text=True,
+                         timeout=30)
+    assert out.returncode == 1
+    assert "not healthy after 2.0 s: psvf-fixture, psvf-wam-control" in out.stderr
+    assert time.monotonic() - t0 < 10
+    assert all(_gone(pid) for pid in _pids(out.stderr))
+
+
+def test_config_errors_are_named(tmp_path):
+    with pytest.raises(ValueError, match="no \\[processes"):
+        LaunchConfig.from_dict({"lcm": {"url": "udpm://x"}})
+    with pytest.raises(ValueError, match="processes.hal has no 'binary'"):
+        LaunchConfig.from_dict({"processes": {"hal": {"args": []}}})
+    with pytest.raises(ValueError, match="processes.hal.args"):
+        LaunchConfig.from_dict({"processes": {"hal": {"binary": "psvf-hal", "args": "--x"}}})
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[processes\n")
+    with pytest.raises(ValueError, match="bad.toml"):
+        LaunchConfig.load(bad)
+    with pytest.raises(ValueError, match="trial.c_tau"):
+        target_set_from_trial({"c_tau": [0.1, 0.2]})
+
+
+def test_trial_target_set_from_a_cube():
+    m = target_set_from_trial({"trial_id": 3, "c_tau": 0.4, "method": "cone",
+                               "cube": {"center": [1.0, 2.0, 3.0], "half_size": 0.5},
+                               "orientations": [[0, 0, 0, 1]]})
+    assert m.trial_id == 3 and m.num_points == 8 and m.num_orientations == 1 and m.method == 1
+    assert sorted(map(tuple, m.points)) == sorted((1 + a, 2 + b, 3 + c) for a in (-0.5, 0.5)
+                                                  for b in (-0.5, 0.5) for c in (-0.5, 0.5))
+    assert list(m.c_tau) == [0.4] * 6
+
+
+def test_shipped_configs_load():
+    root = os.path.join(os.path.dirname(__file__), "..", "..", "configs", "runtime")
+    for name in ("sim.toml", "gamepad.toml"):
+        cfg = LaunchConfig.load(os.path.join(root, name))
+        assert [p.binary for p in cfg.processes] == ["psvf-hal", "psvf-wam-control", "psvf-fixture"]
+        assert cfg.url.endswith("ttl=0")
