@@ -17,6 +17,7 @@ const char* kUsage = R"(usage: psvf-wam-control [options]
   --joint-margin RAD        stop this far from joint limits (default 0.05)
   --velocity-fraction F     share of qd_max commanded (default 0.8)
   --pid-bandwidth HZ        joint PID bandwidth (default 4)
+  --brake-time S            stopping time constant of the joint velocities (default 0.006)
   --realtime                SCHED_FIFO where permitted
   --stats-file FILE         JSON loop statistics at exit
   --duration S              exit after S seconds
@@ -46,6 +47,9 @@ int main(int argc, char** argv) {
     o.joint_margin = args.num("joint-margin", 0.05);
     o.velocity_fraction = args.num("velocity-fraction", 0.8);
     o.pid_bandwidth_hz = args.num("pid-bandwidth", 4.0);
+    o.brake_time_constant = args.num("brake-time", 0.006);
+    if (!(o.brake_time_constant >= 0.004))
+      throw std::invalid_argument("--brake-time: must be >= 0.004 s (two control periods)");
     o.stats_file = args.str("stats-file", "");
     const bool rt = args.has("realtime");
     const double duration = args.num("duration", 0.0);

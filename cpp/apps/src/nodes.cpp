@@ -227,6 +227,10 @@ WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
   solver_ = std::make_unique<TwistSolver>(*model_, opt_.frame, so);
   pid_ = std::make_unique<JointPid>(*model_, JointPidGains::from_model(*model_, opt_.pid_bandwidth_hz), opt_.period);
   n_ = model_->n_joints();
+  dyn_ = std::make_unique<KDL::ChainDynParam>(model_->chain(), KDL::Vector(0, 0, -9.81));
+  kq_.resize(n_);
+  mass_.resize(n_);
+  gravity_.setZero(n_);
   q_.setZero(n_);
   qd_.setZero(n_);
   qd_cmd_.setZero(n_);
@@ -303,12 +307,9 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
     bus_.counters().add(mode == psvf_lcm::joint_command_t::MODE_ESTOP ? "mode.estop" : "mode.hold_timeout");
   }
   if (mode == psvf_lcm::joint_command_t::MODE_TRACK) braking_ = false;
-  if (braking_) {
-    // Stop, then hold: while the arm still moves, the setpoint follows the measured position
-    // (pure velocity damping, no spring back to where the stop began); once every joint is
-    // below 0.01 rad/s the setpoint stays where the arm came to rest.
+  if (braking_ && qd_.cwiseAbs().maxCoeff() < 0.01) {
+    braking_ = false;  // at rest: hold here
     pid_->reset(q_);
-    if (qd_.cwiseAbs().maxCoeff() < 0.01) braking_ = false;
   }
   mode_ = mode;
 
@@ -338,7 +339,17 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
       bus_.counters().add("limit.joint_position");
     }
   }
-  pid_->update(qd_cmd_, q_, qd_, tau_);
+  if (braking_) {
+    // Brake: τ = g(q) − M(q) q̇ / T, joint velocities decaying with time constant T; the PID's
+    // setpoint follows the arm so the hold starts where it comes to rest.
+    for (int i = 0; i < n_; ++i) kq_(i) = q_[i];
+    dyn_->JntToMass(kq_, mass_);
+    pid_->gravity_torque(q_, gravity_);
+    tau_.noalias() = gravity_ - mass_.data * qd_ / opt_.brake_time_constant;
+    pid_->reset(q_);
+  } else {
+    pid_->update(qd_cmd_, q_, qd_, tau_);
+  }
   const Eigen::VectorXd& tau_max = model_->tau_max();
   for (int i = 0; i < n_; ++i) {
     if (std::abs(tau_[i]) > tau_max[i]) {
@@ -364,7 +375,7 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
   for (int i = 0; i < n_; ++i) {
     cmd_.torque[i] = tau_[i];
     cmd_.position_desired[i] = std::isfinite(sp[i]) ? sp[i] : q_[i];
-    cmd_.velocity_desired[i] = std::isfinite(vr[i]) ? vr[i] : 0.0;
+    cmd_.velocity_desired[i] = (mode == psvf_lcm::joint_command_t::MODE_TRACK && std::isfinite(vr[i])) ? vr[i] : 0.0;
   }
   bus_.publish(channels::kWamCommand, cmd_);
   const int64_t sent = monotonic_ns();

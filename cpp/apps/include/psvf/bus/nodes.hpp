@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <kdl/chaindynparam.hpp>
+#include <kdl/jntarray.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
+
 #include "psvf/bus/bus.hpp"
 #include "psvf/bus/validate.hpp"
 #include "psvf/hal/arm.hpp"
@@ -102,13 +106,15 @@ struct WamControlOptions {
   Eigen::Vector3d workspace_max = Eigen::Vector3d(1.0, 0.8, 1.2);
   double joint_margin = 0.05;          ///< joints stop this far (rad) from their position limits
   double velocity_fraction = 0.8;      ///< fraction of qd_max the controller may command
+  double brake_time_constant = 0.006;  ///< stopping: joint velocities decay with this time constant, s
   double pid_bandwidth_hz = 4.0;       ///< JointPidGains::from_model (8 Hz limit-cycles joint 1 of the WAM over the bus)
   std::string stats_file;              ///< JSON loop statistics written at exit
   std::string process = "psvf-wam-control";
 };
 
 /// Twist → joint velocity (TwistSolver) → joint PID with gravity compensation (JointPid),
-/// one command per received joint state. Enforces, not trusting any sender: the twist
+/// one command per received joint state. Stopping (twist timeout, e-stop) brakes with
+/// τ = g(q) − M(q) q̇ / T (KDL ChainDynParam), then holds where the arm came to rest. Enforces, not trusting any sender: the twist
 /// watchdog, field validation, joint position/velocity/torque limits, the workspace box and
 /// the latched e-stop. Latency recorded: state received → command published.
 class WamControlNode {
@@ -133,6 +139,10 @@ class WamControlNode {
   std::unique_ptr<Kinematics> kin_;
   std::unique_ptr<TwistSolver> solver_;
   std::unique_ptr<JointPid> pid_;
+  std::unique_ptr<KDL::ChainDynParam> dyn_;
+  KDL::JntArray kq_;
+  KDL::JntSpaceInertiaMatrix mass_;
+  Eigen::VectorXd gravity_;
   StatusPublisher status_;
   RateMeter rate_;
   LoopStats stats_;
