@@ -38,11 +38,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     psvf::bus::install_stop_signals();
+    // Before LCM starts its receive thread, so that thread inherits SCHED_FIFO too.
+    const bool rt = args.has("realtime") && psvf::bus::enable_realtime(80);
     psvf::bus::Bus bus(args.str("lcm-url", ""));
+    if (args.has("realtime") && !rt) bus.counters().add("realtime_unavailable");
     psvf::bus::HalOptions opt;
     opt.period = args.num("period", 0.002);
     opt.command_timeout = args.num("command-timeout", 0.02);
-    opt.realtime = args.has("realtime");
     opt.stats_file = args.str("stats-file", "");
 
     std::unique_ptr<psvf::hal::ArmDevice> arm;

@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     psvf::bus::install_stop_signals();
+    // Before LCM starts its receive thread, so that thread inherits SCHED_FIFO too.
+    const bool rt = args.has("realtime") && psvf::bus::enable_realtime(70);
     psvf::bus::Bus bus(args.str("lcm-url", ""));
+    if (args.has("realtime") && !rt) bus.counters().add("realtime_unavailable");
     psvf::bus::WamControlOptions o;
     o.robot = args.str("robot", "wam");
     o.frame = args.str("frame", "palm");
@@ -51,11 +54,9 @@ int main(int argc, char** argv) {
     if (!(o.brake_time_constant >= 0.004))
       throw std::invalid_argument("--brake-time: must be >= 0.004 s (two control periods)");
     o.stats_file = args.str("stats-file", "");
-    const bool rt = args.has("realtime");
     const double duration = args.num("duration", 0.0);
     if (auto u = args.unused(); !u.empty()) throw std::invalid_argument("unknown option --" + u.front());
     psvf::bus::WamControlNode node(bus, o);
-    if (rt && !psvf::bus::enable_realtime(70)) bus.counters().add("realtime_unavailable");
     node.run(duration);
     return 0;
   } catch (const std::exception& e) {

@@ -27,6 +27,7 @@ void LoopStats::write_json(const std::string& path, const Counters& counters, do
   std::ofstream os(path);
   os << "{\n  \"nominal_period_us\": " << nominal_period_us << ",\n";
   write_stat(os, "period_us", period_us, true);
+  write_stat(os, "jitter_us", jitter_us, true);
   write_stat(os, "latency_us", latency_us, true);
   write_stat(os, "twist_latency_us", twist_latency_us, true);
   os << "  \"counters\": {";
@@ -103,7 +104,11 @@ HalNode::HalNode(Bus& bus, std::unique_ptr<hal::ArmDevice> arm, std::unique_ptr<
 
 void HalNode::tick() {
   const int64_t now = monotonic_ns();
-  if (last_tick_ns_ != 0) stats_.period_us.add(ns_to_us(now - last_tick_ns_));
+  if (last_tick_ns_ != 0) {
+    const double p = ns_to_us(now - last_tick_ns_);
+    stats_.period_us.add(p);
+    stats_.jitter_us.add(std::abs(p - opt_.period * 1e6));
+  }
   last_tick_ns_ = now;
   rate_.tick(now);
   const int64_t utime = now_utime();
@@ -193,7 +198,6 @@ void HalNode::tick() {
 }
 
 void HalNode::run(double max_seconds) {
-  if (opt_.realtime && !enable_realtime(80)) bus_.counters().add("realtime_unavailable");
   const int64_t period = static_cast<int64_t>(opt_.period * 1e9);
   const int64_t start = monotonic_ns();
   int64_t next = start;
@@ -281,7 +285,11 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
   const int64_t recv = monotonic_ns();
   Reject r = validate(m, model_->q_min(), model_->q_max(), model_->qd_max());
   if (r != Reject::kNone) return r;
-  if (last_state_ns_ != 0) stats_.period_us.add(ns_to_us(recv - last_state_ns_));
+  if (last_state_ns_ != 0) {
+    const double p = ns_to_us(recv - last_state_ns_);
+    stats_.period_us.add(p);
+    stats_.jitter_us.add(std::abs(p - opt_.period * 1e6));
+  }
   last_state_ns_ = recv;
   rate_.tick(recv);
   for (int i = 0; i < n_; ++i) {

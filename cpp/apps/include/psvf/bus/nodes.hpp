@@ -31,6 +31,7 @@ namespace psvf::bus {
 /// Loop timing statistics of a node (µs), written as JSON by write_stats().
 struct LoopStats {
   SampleStats period_us{200000};          ///< interval between control ticks
+  SampleStats jitter_us{200000};          ///< |interval − nominal period|
   SampleStats latency_us{200000};         ///< node-specific latency (see each node)
   SampleStats twist_latency_us{200000};   ///< twist publish → first joint command using it
   /// Writes {"period_us": {...}, ...} with p50/p99/max/mean/count to `path`.
@@ -43,7 +44,6 @@ struct HalOptions {
   double period = 0.002;             ///< arm control period, s (the WAM's 500 Hz)
   double command_timeout = 0.02;     ///< no valid joint command for this long → device hold, s
   int positioner_decimation = 10;    ///< publish the target pose every N periods
-  bool realtime = false;             ///< try SCHED_FIFO for the loop
   std::string stats_file;            ///< JSON loop statistics written at exit ("" = none)
   std::string process = "psvf-hal";  ///< status name
 };
