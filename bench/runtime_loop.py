@@ -58,10 +58,11 @@ def run(seconds: float, realtime: bool) -> dict:
 
 
 def _script(tmp: str) -> str:
-    # A gamepad that keeps moving back and forth so the arm keeps tracking (period 4 s).
+    # A gamepad that keeps moving back and forth so the arm keeps tracking: 2 s one way, 2 s
+    # back (the script loops after the last keyframe's 1 s hold).
     path = os.path.join(tmp, "input.csv")
     with open(path, "w") as f:
-        f.write("0.0, 0.8, 0, 0, 0, 0, 0\n2.0, -0.8, 0, 0, 0, 0, 0\n")
+        f.write("0.0, 0.8, 0, 0, 0, 0, 0\n2.0, -0.8, 0, 0, 0, 0, 0\n3.0, -0.8, 0, 0, 0, 0, 0\n")
     return path
 
 

@@ -229,12 +229,14 @@ WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
   TwistSolverOptions so;
   so.velocity_fraction = opt_.velocity_fraction;
   solver_ = std::make_unique<TwistSolver>(*model_, opt_.frame, so);
-  pid_ = std::make_unique<JointPid>(*model_, JointPidGains::from_model(*model_, opt_.pid_bandwidth_hz), opt_.period);
+  gains_ = JointPidGains::from_model(*model_, opt_.pid_bandwidth_hz);
+  pid_ = std::make_unique<JointPid>(*model_, gains_, opt_.period);
   n_ = model_->n_joints();
   dyn_ = std::make_unique<KDL::ChainDynParam>(model_->chain(), KDL::Vector(0, 0, -9.81));
   kq_.resize(n_);
   mass_.resize(n_);
   gravity_.setZero(n_);
+  diag_.setZero(n_);
   q_.setZero(n_);
   qd_.setZero(n_);
   qd_cmd_.setZero(n_);
@@ -347,11 +349,21 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
       bus_.counters().add("limit.joint_position");
     }
   }
+  for (int i = 0; i < n_; ++i) kq_(i) = q_[i];
+  dyn_->JntToMass(kq_, mass_);
+  {
+    const double w = 2.0 * M_PI * opt_.pid_bandwidth_hz;
+    diag_ = mass_.data.diagonal();  // preallocated (n): no heap in the tick
+    if (diag_.allFinite() && diag_.minCoeff() > 0.0) {
+      gains_.kp = diag_ * (w * w);
+      gains_.kd = diag_ * (2.0 * w);
+      gains_.ki = gains_.kp * (w / 10.0);
+      pid_->set_gains(gains_);
+    }
+  }
   if (braking_) {
     // Brake: τ = g(q) − M(q) q̇ / T, joint velocities decaying with time constant T; the PID's
     // setpoint follows the arm so the hold starts where it comes to rest.
-    for (int i = 0; i < n_; ++i) kq_(i) = q_[i];
-    dyn_->JntToMass(kq_, mass_);
     pid_->gravity_torque(q_, gravity_);
     tau_.noalias() = gravity_ - mass_.data * qd_ / opt_.brake_time_constant;
     pid_->reset(q_);

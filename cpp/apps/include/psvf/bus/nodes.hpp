@@ -113,7 +113,9 @@ struct WamControlOptions {
 };
 
 /// Twist → joint velocity (TwistSolver) → joint PID with gravity compensation (JointPid),
-/// one command per received joint state. Stopping (twist timeout, e-stop) brakes with
+/// one command per received joint state. The PID gains are rescheduled every tick from the
+/// diagonal of the joint-space inertia M(q), so each joint keeps the configured bandwidth at
+/// every pose (gains fixed at the largest inertia make light joints ring at 500 Hz). Stopping (twist timeout, e-stop) brakes with
 /// τ = g(q) − M(q) q̇ / T (KDL ChainDynParam), then holds where the arm came to rest. Enforces, not trusting any sender: the twist
 /// watchdog, field validation, joint position/velocity/torque limits, the workspace box and
 /// the latched e-stop. Latency recorded: state received → command published.
@@ -139,10 +141,11 @@ class WamControlNode {
   std::unique_ptr<Kinematics> kin_;
   std::unique_ptr<TwistSolver> solver_;
   std::unique_ptr<JointPid> pid_;
+  JointPidGains gains_;  // rescheduled every tick from the joint-space inertia at q
   std::unique_ptr<KDL::ChainDynParam> dyn_;
   KDL::JntArray kq_;
   KDL::JntSpaceInertiaMatrix mass_;
-  Eigen::VectorXd gravity_;
+  Eigen::VectorXd gravity_, diag_;
   StatusPublisher status_;
   RateMeter rate_;
   LoopStats stats_;
