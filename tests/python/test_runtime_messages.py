@@ -55,3 +55,23 @@ def test_read_log(tmp_path):
 def test_binaries_are_found():
     for name in paths.BINARIES:
         assert paths.find_binary(name).is_file()
+
+
+def test_psvf_estop_command_publishes_the_latch_and_its_release():
+    import subprocess
+    import sys
+    import time
+
+    from runtime_support import Collector, private_url, wait_for
+
+    url = private_url()
+    col = Collector(url, "PSVF_ESTOP")
+    try:
+        subprocess.run([sys.executable, "-m", "psvf.cli", "estop", "--lcm-url", url, "--reason", "test"], check=True)
+        subprocess.run([sys.executable, "-m", "psvf.cli", "estop", "--lcm-url", url, "--reset"], check=True)
+        assert wait_for(lambda: len(col.get("PSVF_ESTOP")) >= 4, 3.0)
+        msgs = [m for _, m in col.get("PSVF_ESTOP")]
+        assert msgs[0].engaged and not msgs[0].reset and msgs[0].reason == "test"
+        assert not msgs[-1].engaged and msgs[-1].reset
+    finally:
+        col.close()

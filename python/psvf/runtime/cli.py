@@ -1,4 +1,4 @@
-"""Subcommands of the distributed runtime (see psvf.cli): launch, spy, record."""
+"""Subcommands of the distributed runtime (see psvf.cli): launch, spy, record, estop."""
 from __future__ import annotations
 
 
@@ -17,8 +17,13 @@ def _record(args) -> int:
     return main_record(args)
 
 
+def _estop(args) -> int:
+    from .tools import main_estop
+    return main_estop(args)
+
+
 def register(subparsers) -> None:
-    """Adds ``launch``, ``spy`` and ``record`` to the ``psvf`` parser."""
+    """Adds ``launch``, ``spy``, ``record`` and ``estop`` to the ``psvf`` parser."""
     p = subparsers.add_parser("launch", help="start the distributed runtime from a TOML config "
                               "(e.g. configs/runtime/sim.toml) and supervise it")
     p.add_argument("config", help="launch config (TOML)")
@@ -39,3 +44,9 @@ def register(subparsers) -> None:
     p.add_argument("--lcm-url", default=None)
     p.add_argument("--channels", default=None, help="channel regex (default: all)")
     p.set_defaults(func=_record)
+
+    p = subparsers.add_parser("estop", help="engage the e-stop (all motion stops and latches), or --reset it")
+    p.add_argument("--reset", action="store_true", help="release the latch instead")
+    p.add_argument("--reason", default=None)
+    p.add_argument("--lcm-url", default=None)
+    p.set_defaults(func=_estop)

@@ -45,3 +45,24 @@ def main_record(args) -> int:
         return subprocess.call(cmd)
     except KeyboardInterrupt:
         return 0
+
+
+def main_estop(args) -> int:
+    """Publishes an e-stop (or, with --reset, the release of the latch)."""
+    import time
+
+    import lcm
+    import psvf_lcm
+
+    m = psvf_lcm.estop_t()
+    m.utime = int(time.time() * 1e6)
+    m.engaged = not args.reset
+    m.reset = bool(args.reset)
+    m.source = "psvf estop"
+    m.reason = args.reason or ""
+    lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
+    for _ in range(3):  # UDP: say it three times
+        lc.publish("PSVF_ESTOP", m.encode())
+        time.sleep(0.01)
+    print("e-stop released" if args.reset else "e-stop engaged", file=sys.stderr)
+    return 0
