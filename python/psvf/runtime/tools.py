@@ -39,12 +39,30 @@ def record_command(path: str, url: str | None = None, channels: str | None = Non
 
 
 def main_record(args) -> int:
+    """Runs lcm-logger until Ctrl-C/SIGTERM, forwarding the signal so the log is flushed and
+    closed, and the logger never outlives this command."""
+    import signal
+
     cmd = record_command(args.output, args.lcm_url, args.channels)
     print(f"[psvf record] {' '.join(cmd)} (Ctrl-C to stop)", file=sys.stderr)
+    child = subprocess.Popen(cmd)
+
+    def forward(signum, frame):
+        if child.poll() is None:
+            child.send_signal(signal.SIGINT)
+
+    old = {s: signal.signal(s, forward) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        return subprocess.call(cmd)
-    except KeyboardInterrupt:
-        return 0
+        while True:
+            try:
+                rc = child.wait()
+                break
+            except KeyboardInterrupt:
+                forward(signal.SIGINT, None)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    return 0 if rc in (0, -signal.SIGINT) else rc
 
 
 def main_estop(args) -> int:

@@ -1,0 +1,68 @@
+"""Gamepad `replay`: psvf-hal republishes the gamepad channel of an LCM log with its spacing;
+`psvf record` (lcm-logger) writes a log that decodes."""
+import signal
+import subprocess
+import sys
+import time
+
+import lcm
+import psvf_lcm
+
+from psvf.runtime import messages
+from runtime_support import Collector, Procs, private_url, wait_for
+
+
+def _gamepad(k):
+    m = psvf_lcm.gamepad_t()
+    m.utime = k
+    m.seq = k
+    m.num_axes = 6
+    m.axes = [round(0.1 * (k % 10), 3), -0.5, 0, 0, 0, 0]
+    m.device = "recorded"
+    return m
+
+
+def test_replay_republishes_the_logged_gamepad_with_its_timing(tmp_path):
+    log_path = tmp_path / "pad.lcm"
+    log = lcm.EventLog(str(log_path), "w", overwrite=True)
+    for k in range(10):  # 50 ms apart, plus noise on another channel
+        log.write_event(1_000_000 + 50_000 * k, "PSVF_GAMEPAD", _gamepad(k).encode())
+        log.write_event(1_000_000 + 50_000 * k + 1, "OTHER", b"x")
+    log.close()
+    url = private_url()
+    procs, col = Procs(url), Collector(url, "PSVF_GAMEPAD")
+    try:
+        procs.start("psvf-hal", "--arm", "none", "--positioner", "none", "--input", "replay",
+                    "--input-log", str(log_path))
+        assert wait_for(lambda: len({tuple(m.axes) for _, m in col.get("PSVF_GAMEPAD")}) >= 10, 5.0)
+        got = col.get("PSVF_GAMEPAD")
+        firsts = {}
+        for t, m in got:
+            firsts.setdefault(m.axes[0], t)
+        assert sorted(firsts) == [round(0.1 * k, 3) for k in range(10)]
+        times = [firsts[round(0.1 * k, 3)] for k in range(10)]
+        gaps = [b - a for a, b in zip(times, times[1:])]
+        assert all(0.03 < g < 0.08 for g in gaps), gaps  # the log's 50 ms spacing
+        assert all(m.device == "replay" and m.num_axes == 6 for _, m in got)
+    finally:
+        procs.close()
+        col.close()
+
+
+def test_psvf_record_writes_a_decodable_log(tmp_path):
+    url = private_url()
+    out = tmp_path / "rec.lcm"
+    rec = subprocess.Popen([sys.executable, "-m", "psvf.cli", "record", str(out), "--lcm-url", url],
+                           stderr=subprocess.PIPE)
+    try:
+        time.sleep(1.0)
+        lc = lcm.LCM(url)
+        for k in range(20):
+            lc.publish("PSVF_GAMEPAD", _gamepad(k).encode())
+            time.sleep(0.01)
+        time.sleep(0.5)
+    finally:
+        rec.send_signal(signal.SIGINT)
+        rec.wait(timeout=10)
+    events = list(messages.read_log(out))
+    assert [e.msg.seq for e in events if e.channel == "PSVF_GAMEPAD"] == list(range(20))
