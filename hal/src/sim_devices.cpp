@@ -26,7 +26,10 @@ SimWam::SimWam(const std::string& robot, const Eigen::VectorXd& q0, double sim_r
                                 std::to_string(q.size()));
   sim_ = std::make_unique<ArmSim>(*model_, 1.0 / sim_rate_hz);
   sim_->set_state(q, Eigen::VectorXd::Zero(n));
-  hold_pid_ = std::make_unique<JointPid>(*model_, JointPidGains::from_model(*model_, 4.0), 1.0 / sim_rate_hz);
+  JointPidOptions po;
+  po.dt = 1.0 / sim_rate_hz;
+  po.feedforward = false;  // holding: zero velocity reference
+  hold_pid_ = std::make_unique<JointPid>(*model_, JointPidGains::from_model(*model_, 4.0), po);
   hold_pid_->reset(q);
   limits_ = {model_->q_min(), model_->q_max(), model_->qd_max(), model_->tau_max()};
   tau_.setZero(n);

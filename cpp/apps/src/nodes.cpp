@@ -230,7 +230,9 @@ WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
   so.velocity_fraction = opt_.velocity_fraction;
   solver_ = std::make_unique<TwistSolver>(*model_, opt_.frame, so);
   gains_ = JointPidGains::from_model(*model_, opt_.pid_bandwidth_hz);
-  pid_ = std::make_unique<JointPid>(*model_, gains_, opt_.period);
+  JointPidOptions po;
+  po.dt = opt_.period;
+  pid_ = std::make_unique<JointPid>(*model_, gains_, po);
   n_ = model_->n_joints();
   dyn_ = std::make_unique<KDL::ChainDynParam>(model_->chain(), KDL::Vector(0, 0, -9.81));
   kq_.resize(n_);
@@ -351,6 +353,7 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
   }
   for (int i = 0; i < n_; ++i) kq_(i) = q_[i];
   dyn_->JntToMass(kq_, mass_);
+  mass_.data.diagonal() += model_->armature();  // reflected rotor inertia, as ArmSim has it
   {
     const double w = 2.0 * M_PI * opt_.pid_bandwidth_hz;
     diag_ = mass_.data.diagonal();  // preallocated (n): no heap in the tick

@@ -116,7 +116,8 @@ struct WamControlOptions {
 /// one command per received joint state. The PID gains are rescheduled every tick from the
 /// diagonal of the joint-space inertia M(q), so each joint keeps the configured bandwidth at
 /// every pose (gains fixed at the largest inertia make light joints ring at 500 Hz). Stopping (twist timeout, e-stop) brakes with
-/// τ = g(q) − M(q) q̇ / T (KDL ChainDynParam), then holds where the arm came to rest. Enforces, not trusting any sender: the twist
+/// τ = g(q) − M(q) q̇ / T (KDL ChainDynParam + the URDF armature), then holds where the arm
+/// came to rest. Enforces, not trusting any sender: the twist
 /// watchdog, field validation, joint position/velocity/torque limits, the workspace box and
 /// the latched e-stop. Latency recorded: state received → command published.
 class WamControlNode {
