@@ -107,19 +107,20 @@ struct WamControlOptions {
   double joint_margin = 0.05;          ///< joints stop this far (rad) from their position limits
   double velocity_fraction = 0.8;      ///< fraction of qd_max the controller may command
   double brake_time_constant = 0.006;  ///< stopping: joint velocities decay with this time constant, s
-  double pid_bandwidth_hz = 4.0;       ///< JointPidGains::from_model (8 Hz limit-cycles joint 1 of the WAM over the bus)
+  double pid_bandwidth_hz = 4.0;       ///< per-joint bandwidth of the scheduled PID gains, Hz
   std::string stats_file;              ///< JSON loop statistics written at exit
   std::string process = "psvf-wam-control";
 };
 
-/// Twist → joint velocity (TwistSolver) → joint PID with gravity compensation (JointPid),
-/// one command per received joint state. The PID gains are rescheduled every tick from the
-/// diagonal of the joint-space inertia M(q), so each joint keeps the configured bandwidth at
-/// every pose (gains fixed at the largest inertia make light joints ring at 500 Hz). Stopping (twist timeout, e-stop) brakes with
-/// τ = g(q) − M(q) q̇ / T (KDL ChainDynParam + the URDF armature), then holds where the arm
-/// came to rest. Enforces, not trusting any sender: the twist
-/// watchdog, field validation, joint position/velocity/torque limits, the workspace box and
-/// the latched e-stop. Latency recorded: state received → command published.
+/// Twist → joint velocity (TwistSolver) → joint PID with gravity compensation and
+/// feedforward (JointPid), one command per received joint state.
+///
+/// The PID gains are rescheduled every tick from the diagonal of the joint-space inertia M(q)
+/// (plus armature), so each joint keeps the configured bandwidth at every pose. Stopping (twist
+/// timeout, e-stop) brakes with τ = g(q) − M(q) q̇ / T, then holds where the arm came to rest.
+/// Enforces, not trusting any sender: the twist watchdog, field validation, joint
+/// position/velocity/torque limits, the workspace box and the latched e-stop.
+/// Latency recorded: state received → command published.
 class WamControlNode {
  public:
   WamControlNode(Bus& bus, WamControlOptions options);
