@@ -53,3 +53,33 @@ def test_killing_the_fixture_stops_the_palm_and_restart_resumes():
     finally:
         procs.close()
         col.close()
+
+
+def test_killing_the_controller_makes_the_hal_hold_the_arm():
+    """Without joint commands for 20 ms, psvf-hal's simulated WAM brakes and holds by itself."""
+    url = private_url()
+    procs, col = Procs(url), Collector(url, "WAM_PALM|WAM_STATE|PSVF_STATUS_.*")
+    try:
+        procs.start("psvf-hal", "--positioner", "none", "--input", "sim", "--input-axes", "1,0,0,0,0,0")
+        procs.start("psvf-wam-control")
+        procs.start("psvf-fixture", "--c-tau", "1")
+        assert wait_healthy(col, ["psvf-hal", "psvf-wam-control", "psvf-fixture"])
+        time.sleep(1.0)
+        assert abs(_speed_at(col, time.time() - 0.3, time.time()) - SPEED) < 0.15 * SPEED
+        holds_before = col.counters("psvf-hal").get("arm.hold_watchdog", 0)
+        assert "no joint command: arm held by the device" not in col.status("psvf-hal").faults
+        procs.kill("psvf-wam-control", signal.SIGKILL)
+        t_kill = time.time()
+        time.sleep(0.5)
+        # The palm pose comes from the controller, so watch the joints: all still within 100 ms.
+        states = [(t, m) for t, m in col.get("WAM_STATE") if t >= t_kill]
+        t_still = next(t for t, m in states if max(abs(v) for v in m.velocity) < 0.01)
+        assert t_still - t_kill < 0.1, f"joints still after {1e3 * (t_still - t_kill):.0f} ms"
+        late = [m for t, m in states if t > t_still]
+        assert late and all(max(abs(v) for v in m.velocity) < 0.01 for m in late)
+        assert wait_for(lambda: col.counters("psvf-hal").get("arm.hold_watchdog", 0) == holds_before + 1, 2.0)
+        assert "no joint command: arm held by the device" in col.status("psvf-hal").faults
+        assert col.status("psvf-hal").state == 2  # DEGRADED
+    finally:
+        procs.close()
+        col.close()
