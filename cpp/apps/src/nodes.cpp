@@ -486,8 +486,7 @@ Reject FixtureNode::on_palm(const psvf_lcm::pose_t& m, int64_t) {
 }
 
 Reject FixtureNode::on_target_set(const psvf_lcm::target_set_t& m, int64_t) {
-  const int cap = opt_.coordinated ? opt_.capacity : opt_.capacity;
-  Reject r = validate(m, cap, cap);
+  Reject r = validate(m, opt_.capacity, opt_.capacity);
   if (r != Reject::kNone) return r;
   if (!opt_.coordinated && m.num_points + m.num_orientations > opt_.capacity) return Reject::kOutOfRange;
   if (opt_.coordinated && m.num_points != m.num_orientations) return Reject::kOutOfRange;

@@ -8,10 +8,6 @@
 
 #include "psvf/hal/input_device.hpp"
 
-namespace lcm {
-class LogFile;
-}
-
 namespace psvf::hal {
 
 /// A scripted gamepad: piecewise-constant axis values over time, sampled at a fixed rate.
