@@ -87,7 +87,14 @@ Status TwistSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& twist, const 
   if (twist.size() != 6 || q.size() != n_) return Status::kBadShape;
   if (!twist.allFinite() || !q.allFinite()) return Status::kNonFinite;
   kin_.jacobian(q, frame_, J_);
-  const Eigen::Matrix<double, 6, 1> v = twist;
+  // The solution is linear in the twist and the limit weights depend only on the signs of qd, so
+  // the system is solved for the twist divided by its largest entry and the magnitude is applied
+  // with the velocity limit at the end: a finite twist of any size (up to DBL_MAX) gives a finite,
+  // limited qd instead of inf * 0 = NaN.
+  const double twist_max = twist.cwiseAbs().maxCoeff();
+  const Eigen::Matrix<double, 6, 1> v = twist_max > 0.0 ? Eigen::Matrix<double, 6, 1>(twist / twist_max)
+                                                        : Eigen::Matrix<double, 6, 1>(twist);
+  const double magnitude = twist_max > 0.0 ? twist_max : 1.0;
   w_.setOnes();
   const Eigen::VectorXd& qmin = model_.q_min();
   const Eigen::VectorXd& qmax = model_.q_max();
@@ -115,13 +122,15 @@ Status TwistSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& twist, const 
   for (int i = 0; i < n_; ++i) {
     if ((q(i) >= qmax(i) && qd(i) > 0.0) || (q(i) <= qmin(i) && qd(i) < 0.0)) qd(i) = 0.0;
   }
-  scale_ = 1.0;
+  // qd holds the solution per unit of `magnitude`; the applied factor is min(magnitude, lim_i / |qd_i|).
+  double factor = magnitude;
   for (int i = 0; i < n_; ++i) {
     const double lim = opt_.velocity_fraction * model_.qd_max()(i);
     const double a = std::abs(qd(i));
-    if (a * scale_ > lim) scale_ = lim / a;
+    if (a * factor > lim) factor = lim / a;
   }
-  qd *= scale_;
+  scale_ = factor / magnitude;
+  qd *= factor;
   return Status::kOk;
 }
 

@@ -1,6 +1,7 @@
 // Twist -> joint velocity -> joint PID -> arm dynamics on the WAM model: tracking of palm twists, holding
 // still under gravity, bounded behaviour at the singular q = 0, joint limits, bad input.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -149,6 +150,35 @@ TEST(WamControl, BoundedAtAndAroundSingularZeroPose) {
       ASSERT_LE(std::abs(loop.ctl.qd_command()(i)), model.qd_max()(i) * (1 + 1e-12));
       ASSERT_LE(std::abs(loop.sim.qd()(i)), 1.1 * model.qd_max()(i));
     }
+  }
+}
+
+TEST(WamControl, HugeFiniteTwistsGiveFiniteVelocityLimitedJointVelocities) {
+  // A finite twist is a valid command whatever its size: the solution must be the velocity-limited
+  // one of its direction (the same as for a merely large twist), never inf or NaN.
+  RobotModel model(robot_urdf_path("wam"));
+  TwistSolver solver(model);
+  Eigen::Matrix<double, 6, 1> u;
+  u << 0.3, -0.5, 0.2, 0.7, 0.1, -0.4;
+  Eigen::VectorXd qd_ref(7), qd(7);
+  for (const Eigen::VectorXd& q : {test::wam_ready(), Eigen::VectorXd(Eigen::VectorXd::Zero(7))}) {
+    ASSERT_EQ(solver.solve(1e3 * u, q, qd_ref), Status::kOk);
+    ASSERT_LT(solver.last_scale(), 1.0);  // the reference is itself velocity-limited
+    for (double s : {1e200, 1e308, std::numeric_limits<double>::max()}) {
+      ASSERT_EQ(solver.solve(s * u, q, qd), Status::kOk);
+      ASSERT_TRUE(qd.allFinite()) << s;
+      for (int i = 0; i < 7; ++i) EXPECT_LE(std::abs(qd(i)), model.qd_max()(i) * (1 + 1e-12));
+      EXPECT_LT((qd - qd_ref).norm(), 1e-9 * qd_ref.norm()) << s;
+      EXPECT_GE(solver.last_scale(), 0.0);
+      EXPECT_LT(solver.last_scale(), 1.0);
+    }
+  }
+  // Through the whole controller: finite holding/tracking torques, status ok.
+  Loop loop(test::wam_ready());
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_EQ(loop.tick(1e308 * u), Status::kOk);
+    ASSERT_TRUE(loop.tau.allFinite());
+    ASSERT_TRUE(loop.ctl.qd_command().allFinite());
   }
 }
 
