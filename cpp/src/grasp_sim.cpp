@@ -148,6 +148,15 @@ std::vector<GraspRunResult> run_sweep(const Eigen::Matrix3Xd& positions, const E
   if (num_seeds < 0) bad("num_seeds: must be >= 0, got " + str(num_seeds));
   if (num_steps < 0) bad("num_steps: must be >= 0, got " + str(num_steps));
   if (commands == nullptr && num_seeds > 0 && num_steps > 0) bad("commands: null");
+  // A non-finite command would stop its run with kNonFinite, which a sweep's table cannot tell
+  // from "did not converge": refuse it here.
+  if (commands != nullptr) {
+    const std::size_t total = static_cast<std::size_t>(num_seeds) * static_cast<std::size_t>(num_steps) * 6;
+    for (std::size_t i = 0; i < total; ++i)
+      if (!std::isfinite(commands[i]))
+        bad("commands: non-finite value at seed " + str(i / (6 * static_cast<std::size_t>(num_steps))) + ", step " +
+            str((i / 6) % static_cast<std::size_t>(num_steps)) + ", entry " + str(i % 6));
+  }
   for (double c : c_taus)
     if (!(c >= 0.0 && c <= 1.0)) bad("c_taus: each entry must be in [0, 1], got " + str(c));
   if (!p0.allFinite()) bad("p0: non-finite value");

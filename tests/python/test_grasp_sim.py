@@ -133,6 +133,8 @@ def test_cli_writes_csv_table_and_figures(tmp_path):
     (dict(method="newton"), "newton"),
     (dict(step_size=0.0), "step_size"),
     (dict(q0=np.zeros(4)), "q0"),
+    (dict(p0=np.array([0.0, np.nan, 0.0])), "p0"),
+    (dict(commands=np.vstack([np.zeros((3, 6)), [[0, 0, np.inf, 0, 0, 0]]])), "commands: non-finite value at row 3"),
 ])
 def test_bindings_raise_value_error_naming_the_argument(kwargs, match):
     from psvf import _core
@@ -142,3 +144,16 @@ def test_bindings_raise_value_error_naming_the_argument(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         _core.grasp_run(**args)
+
+
+def test_sweep_refuses_non_finite_commands_instead_of_reporting_no_convergence():
+    from psvf import _core
+
+    cmds = commands(0, 50, 0.5)[None].repeat(2, axis=0)
+    cmds[1, 7, 2] = np.nan
+    p0, q0 = CFG.sim.start_pose()
+    with pytest.raises(ValueError, match="commands: non-finite value at seed 1, step 7, entry 2"):
+        _core.grasp_sweep(POSES.positions, POSES.quats, p0, q0, cmds, [0.0], ["greedy"])
+    with pytest.raises(ValueError, match="p0"):
+        _core.grasp_sweep(POSES.positions, POSES.quats, np.full(3, np.inf), q0, cmds[:1], [0.0], ["greedy"])
+

@@ -98,7 +98,8 @@ class GraspSimulator {
 ///                       other column-major (i.e. a C-ordered (num_seeds, num_steps, 6) array)
 /// \param[in] threads    worker threads (≤ 0: std::thread::hardware_concurrency())
 /// \return results in order [method][c_tau][seed] (size methods·c_taus·num_seeds)
-/// Throws std::invalid_argument on bad arguments.
+/// Throws std::invalid_argument on bad arguments (including a non-finite command, which would
+/// otherwise end its run with kNonFinite and look like a run that did not converge).
 std::vector<GraspRunResult> run_sweep(const Eigen::Matrix3Xd& positions, const Eigen::Matrix4Xd& quats_xyzw,
                                       const GraspSimParams& params, const Eigen::Vector3d& p0,
                                       const Eigen::Quaterniond& q0, const double* commands, int num_seeds,

@@ -3,6 +3,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -32,7 +34,17 @@ Eigen::MatrixXd columns(const CArray& a, py::ssize_t k, const char* name) {
 Eigen::Vector3d vec3(const CArray& a, const char* name) {
   if (a.ndim() != 1 || a.shape(0) != 3)
     throw py::value_error(std::string(name) + ": expected shape (3,), got " + shape_of(a));
-  return Eigen::Vector3d(a.data()[0], a.data()[1], a.data()[2]);
+  const Eigen::Vector3d v(a.data()[0], a.data()[1], a.data()[2]);
+  if (!v.allFinite()) throw py::value_error(std::string(name) + ": must be finite (got NaN or infinity)");
+  return v;
+}
+
+void check_finite(const Eigen::MatrixXd& m, const char* name) {
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      if (!std::isfinite(m(r, c)))
+        throw py::value_error(std::string(name) + ": non-finite value at row " + std::to_string(c) + ", column " +
+                              std::to_string(r));
 }
 
 Eigen::Quaterniond quat(const CArray& a, const char* name) {
@@ -79,6 +91,7 @@ void bind_grasp(py::module_& m) {
         const Eigen::Matrix3Xd pos = columns(positions, 3, "positions");
         const Eigen::Matrix4Xd q = columns(quats, 4, "quats");
         const Eigen::MatrixXd cmd = columns(commands, 6, "commands");
+        check_finite(cmd, "commands");
         const auto params = make_params(step_size, rot_scale, position_tolerance, orientation_tolerance, cm_per_unit,
                                         max_steps);
         grasp::GraspSimulator sim(pos, q, params, method_from_string(method), c_tau);
@@ -131,6 +144,15 @@ record=True, trajectory (steps+1, 7) of [x y z qx qy qz qw].)doc");
         {
           py::gil_scoped_release release;
           res = grasp::run_sweep(pos, q, params, start, qstart, commands.data(), seeds, steps, c_taus, ms, threads);
+        }
+        for (std::size_t i = 0; i < res.size(); ++i) {
+          if (res[i].status != Status::kOk) {  // never silently reported as "not converged"
+            const std::size_t n_s = static_cast<std::size_t>(seeds), n_c = c_taus.size();
+            throw std::runtime_error("grasp_sweep: run (method " + methods[i / (n_s * n_c)] + ", c_tau " +
+                                     std::to_string(c_taus[(i / n_s) % n_c]) + ", seed index " +
+                                     std::to_string(i % n_s) + ") stopped with status '" + to_string(res[i].status) +
+                                     "'");
+          }
         }
         py::array_t<int> out_steps({static_cast<py::ssize_t>(ms.size()), static_cast<py::ssize_t>(c_taus.size()),
                                     static_cast<py::ssize_t>(seeds)});
