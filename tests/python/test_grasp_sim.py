@@ -157,3 +157,17 @@ def test_sweep_refuses_non_finite_commands_instead_of_reporting_no_convergence()
     with pytest.raises(ValueError, match="p0"):
         _core.grasp_sweep(POSES.positions, POSES.quats, np.full(3, np.inf), q0, cmds[:1], [0.0], ["greedy"])
 
+
+@pytest.mark.parametrize("extra, match", [
+    (["--methods", "newton"], "--methods"),
+    (["--methods", ","], "--methods"),
+    (["--grasps", "/nonexistent/poses.txt"], "--grasps: cannot read /nonexistent/poses.txt"),
+    (["--config", "/nonexistent/mug.toml"], "--config: cannot read /nonexistent/mug.toml"),
+])
+def test_cli_bad_arguments_fail_with_a_message_naming_the_option(tmp_path, extra, match):
+    res = subprocess.run([sys.executable, "-m", "psvf.cli", "grasp-sim", "--seeds", "1", "--no-figures",
+                          "--out", str(tmp_path / "g"), *extra], capture_output=True, text=True)
+    assert res.returncode != 0
+    assert match in res.stderr
+    assert "Traceback" not in res.stderr
+    assert not (tmp_path / "g" / "steps.csv").exists()

@@ -29,12 +29,23 @@ def run(args: argparse.Namespace) -> int:
     from .report import markdown_table, summarize, write_steps_csv
     from .sim import GraspPoses, run_sweep
 
-    cfg = load_config(args.config)
-    poses = GraspPoses.load(args.grasps)
+    from .sim import METHODS
+
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    bad = [m for m in methods if m not in METHODS]
+    if not methods or bad:
+        raise SystemExit(f"--methods: expected a comma-separated list of {', '.join(METHODS)}, got {args.methods!r}")
+    try:
+        cfg = load_config(args.config)
+    except (OSError, ValueError, TypeError) as err:
+        raise SystemExit(f"--config: cannot read {args.config or 'the default config'}: {err}") from None
+    try:
+        poses = GraspPoses.load(args.grasps)
+    except (OSError, ValueError) as err:
+        raise SystemExit(f"--grasps: cannot read {args.grasps or 'the shipped grasp set'}: {err}") from None
     seeds = range(cfg.sim.seeds if args.seeds is None else args.seeds)
     if len(seeds) < 1:
         raise SystemExit("--seeds: must be at least 1")
-    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
