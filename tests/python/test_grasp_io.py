@@ -56,7 +56,9 @@ def test_column_units_and_order(tmp_path):
 
 
 @pytest.mark.parametrize("text, match", [("1 2 3\n", "7 or 8 columns"), ("", "no poses"),
-                                         ("0 0 0 0 0 0 0\n", "zero quaternion"), ("a b c d e f g\n", "cannot read")])
+                                         ("0 0 0 0 0 0 0\n", "zero quaternion"), ("a b c d e f g\n", "cannot read"),
+                                         ("0 0 0 0 0 0 1 body\n", r"bad\.txt:1: cannot read"),
+                                         ("0 0 0 0 0 0 1\n0 nan 0 0 0 0 1\n", "non-finite")])
 def test_bad_files_raise(tmp_path, text, match):
     f = tmp_path / "bad.txt"
     f.write_text(text)

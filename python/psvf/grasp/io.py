@@ -55,12 +55,13 @@ def read_pose_list(path: str | Path, units: str = "m", quat_order: str = "xyzw")
             if len(vals) not in (7, 8):
                 raise ValueError(f"expected 7 or 8 columns, got {len(vals)}")
             nums = [float(v) for v in vals[:7]]
+            reg = int(vals[7]) if len(vals) == 8 else -1
         except ValueError as err:
             raise ValueError(f"{path}:{lineno}: cannot read pose line {raw!r}: {err}") from None
         pos.append(np.array(nums[:3]) * _UNITS[units])
         q = np.array(nums[3:7])
         quat.append(q if quat_order == "xyzw" else np.roll(q, -1))
-        region.append(int(vals[7]) if len(vals) == 8 else -1)
+        region.append(reg)
     if not pos:
         raise ValueError(f"{path}: no poses")
     positions, quats = np.array(pos), np.array(quat)
