@@ -97,9 +97,19 @@ def load(name: str = "wam", tip: str | None = None, base: str | None = None) -> 
 
 def pose_from_pq(position, quat_xyzw) -> np.ndarray:
     """(4, 4) homogeneous transform from a position (3,) m and a scalar-last quaternion (4,)."""
+    p = np.asarray(position, dtype=float)
+    q = np.asarray(quat_xyzw, dtype=float)
+    if p.shape != (3,):
+        raise ValueError(f"position must have shape (3,), got {p.shape}")
+    if q.shape != (4,):
+        raise ValueError(f"quat_xyzw must have shape (4,) (x, y, z, w), got {q.shape}")
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
+        raise ValueError("position and quat_xyzw must be finite (got NaN or infinity)")
+    if np.linalg.norm(q) < 1e-9:
+        raise ValueError("quat_xyzw must be a non-zero quaternion")
     T = np.eye(4)
-    T[:3, :3] = Rotation.from_quat(np.asarray(quat_xyzw, dtype=float)).as_matrix()
-    T[:3, 3] = np.asarray(position, dtype=float)
+    T[:3, :3] = Rotation.from_quat(q).as_matrix()
+    T[:3, 3] = p
     return T
 
 
@@ -108,4 +118,6 @@ def pq_from_pose(T) -> tuple[np.ndarray, np.ndarray]:
     T = np.asarray(T, dtype=float)
     if T.shape != (4, 4):
         raise ValueError(f"pose must have shape (4, 4), got {T.shape}")
+    if not np.all(np.isfinite(T)):
+        raise ValueError("pose must be finite (got NaN or infinity)")
     return T[:3, 3].copy(), Rotation.from_matrix(T[:3, :3]).as_quat()

@@ -165,6 +165,21 @@ def test_pose_helpers_are_scalar_last():
     np.testing.assert_allclose(q, [0, 0, np.sin(0.25), np.cos(0.25)])
 
 
+@pytest.mark.parametrize("args, match", [
+    (([0, 0], [0, 0, 0, 1]), r"position must have shape \(3,\)"),
+    (([0, 0, 0], [0, 0, 1]), r"quat_xyzw must have shape \(4,\)"),
+    (([0, np.nan, 0], [0, 0, 0, 1]), "must be finite"),
+    (([0, 0, 0], [0, 0, 0, 0]), "non-zero quaternion"),
+])
+def test_pose_from_pq_names_the_bad_argument(args, match):
+    with pytest.raises(ValueError, match=match):
+        robots.pose_from_pq(*args)
+    T = np.eye(4)
+    T[1, 3] = np.inf
+    with pytest.raises(ValueError, match="pose must be finite"):
+        robots.pq_from_pose(T)
+
+
 # libbarrett wam7w.conf: link masses [kg] and centres of mass [m] in DH frame i
 WAM_MASS = [10.7677, 3.8749, 1.8023, 2.17266212, 0.35655692, 0.40915886, 0.07548270]
 WAM_COM = [(-4.43e-3, 121.89e-3, -0.66e-3), (-2.37e-3, 31.06e-3, 15.42e-3), (-38.26e-3, 207.51e-3, 0.03e-3),
