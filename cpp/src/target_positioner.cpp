@@ -38,6 +38,18 @@ TargetPositioner::TargetPositioner(const RobotModel& model, const Eigen::VectorX
   if (!(std::isfinite(opt_.qdd_max) && opt_.qdd_max > 0.0)) {
     throw std::invalid_argument("TargetPositioner: qdd_max must be > 0 rad/s^2, got " + std::to_string(opt_.qdd_max));
   }
+  if (!(std::isfinite(opt_.min_duration) && opt_.min_duration > 0.0)) {
+    throw std::invalid_argument("TargetPositioner: min_duration must be > 0 s, got " +
+                                std::to_string(opt_.min_duration));
+  }
+  if (!(std::isfinite(opt_.ik_position_tolerance) && opt_.ik_position_tolerance > 0.0) ||
+      !(std::isfinite(opt_.ik_angle_tolerance) && opt_.ik_angle_tolerance > 0.0)) {
+    throw std::invalid_argument("TargetPositioner: ik_position_tolerance and ik_angle_tolerance must be > 0");
+  }
+  if (opt_.ik_restarts < 0) {
+    throw std::invalid_argument("TargetPositioner: ik_restarts must be >= 0, got " +
+                                std::to_string(opt_.ik_restarts));
+  }
   Eigen::Matrix<double, 6, 1> L = Eigen::Matrix<double, 6, 1>::Ones();  // position and orientation alike
   ik_ = std::make_unique<KDL::ChainIkSolverPos_LMA>(model.chain(), L, 1e-12, 1000, 1e-15);
   set_q(q0);

@@ -98,6 +98,21 @@ TEST(DensoPositioner, RejectsUnreachableAndBadPoses) {
   out_of_range(1) = 3.0;
   EXPECT_THROW(pos.move_to_joints(out_of_range), std::invalid_argument);
   EXPECT_THROW(TargetPositioner(denso, Eigen::VectorXd::Zero(5)), std::invalid_argument);
+  // Options that would make every move fail (or never finish) are refused at construction,
+  // naming the option, instead of surfacing later as "no inverse-kinematics solution".
+  for (int which = 0; which < 3; ++which) {
+    TargetPositionerOptions o;
+    if (which == 0) o.ik_restarts = -1;
+    if (which == 1) o.ik_position_tolerance = 0.0;
+    if (which == 2) o.min_duration = std::nan("");
+    try {
+      TargetPositioner bad(denso, denso_ready(), 0.002, o);
+      ADD_FAILURE() << "expected std::invalid_argument for option " << which;
+    } catch (const std::invalid_argument& e) {
+      const char* name[] = {"ik_restarts", "ik_position_tolerance", "min_duration"};
+      EXPECT_NE(std::string(e.what()).find(name[which]), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(DensoPositioner, PositionAndQuaternionInterface) {
