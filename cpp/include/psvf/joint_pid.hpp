@@ -71,8 +71,9 @@ class JointPid {
   /// One control period. \param qd_cmd (n) commanded joint velocity, rad/s. \param q, qd (n) measured
   /// joint positions (rad) and velocities (rad/s). \param[out] tau (n) joint torques, N·m.
   /// The first call after construction starts the setpoint at q.
-  /// \return kOk; kBadShape / kNonFinite (q or qd non-finite: tau = 0; qd_cmd non-finite: the setpoint
-  ///         is held (qd_ref = 0) and the holding torque is returned).
+  /// \return kOk; kBadShape / kNonFinite (q or qd non-finite: tau = 0; qd_cmd non-finite: it is taken
+  ///         as a zero command, so q̇_ref decays to 0 through the reference filter (time constant τ_f)
+  ///         and the setpoint comes to rest within about |q̇_ref|·τ_f; that torque is returned).
   Status update(const Eigen::Ref<const Eigen::VectorXd>& qd_cmd, const Eigen::Ref<const Eigen::VectorXd>& q,
                 const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::VectorXd> tau) noexcept;
 
