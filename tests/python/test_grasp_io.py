@@ -71,3 +71,12 @@ def test_bad_options_raise(tmp_path):
         read_pose_list(tmp_path / "x", units="cm")
     with pytest.raises(ValueError, match="quat_order"):
         read_pose_list(tmp_path / "x", quat_order="wzyx")
+
+
+@pytest.mark.parametrize("quats, match", [(np.zeros((2, 4)), "zero quaternion"),
+                                          (np.array([[0, 0, 0, 1.0], [np.nan, 0, 0, 1]]), "finite")])
+def test_write_refuses_poses_it_could_not_read_back(tmp_path, quats, match):
+    f = tmp_path / "out.txt"
+    with pytest.raises(ValueError, match=match):
+        write_pose_list(f, np.zeros((2, 3)), quats)
+    assert not f.exists()

@@ -77,9 +77,14 @@ def write_pose_list(path: str | Path, positions, quats, header=(), region=None, 
     """Writes poses: ``fmt="psvf"`` as ``x y z qx qy qz qw [region]`` in m, ``fmt="graspit"`` as
     GraspIt! ``(qw qx qy qz)[x y z]`` transforms in mm.  ``header`` lines become ``#`` comments."""
     p = np.asarray(positions, float)
-    q = _canonical(np.atleast_2d(np.asarray(quats, float)))
+    q = np.atleast_2d(np.asarray(quats, float))
     if p.ndim != 2 or p.shape[1] != 3 or q.shape != (len(p), 4):
         raise ValueError(f"positions/quats: expected (m, 3) and (m, 4), got {p.shape} and {q.shape}")
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
+        raise ValueError("positions/quats: must be finite (got NaN or infinity)")
+    if np.any(np.linalg.norm(q, axis=1) < 1e-9):
+        raise ValueError("quats: zero quaternion")
+    q = _canonical(q)
     if fmt not in ("psvf", "graspit"):
         raise ValueError(f"fmt: expected 'psvf' or 'graspit', got {fmt!r}")
     lines = [f"# {h}" for h in header]
