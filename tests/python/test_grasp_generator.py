@@ -88,3 +88,21 @@ def test_check_rejects_out_of_reach_and_too_wide():
     # pointing away from the mug
     away = palm_quaternion([-1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     assert not grasp_quality(MUG, CFG.hand, p[None], away[None]).passed[0]
+
+
+@pytest.mark.parametrize("normal, thumb, match", [
+    ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], "normal: must be a non-zero vector"),
+    ([0.0, np.nan, 1.0], [1.0, 0.0, 0.0], "normal: must be finite"),
+    ([0.0, 0.0, 1.0], [1.0, 0.0], r"thumb: expected shape \(3,\)"),
+    ([0.0, 0.0, 1.0], [0.0, 0.0, 2.0], "thumb: must not be parallel"),
+])
+def test_palm_quaternion_names_the_bad_argument(normal, thumb, match):
+    with pytest.raises(ValueError, match=match):
+        palm_quaternion(normal, thumb)
+
+
+def test_palm_quaternion_axes_are_the_given_directions():
+    q = palm_quaternion([0.0, 2.0, 0.0], [0.3, 0.0, 1.0])  # thumb made orthogonal to the normal
+    n, t = palm_axes(q)
+    np.testing.assert_allclose(n, [0, 1, 0], atol=1e-12)
+    np.testing.assert_allclose(t, np.array([0.3, 0.0, 1.0]) / np.hypot(0.3, 1.0), atol=1e-12)

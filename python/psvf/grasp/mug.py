@@ -26,7 +26,15 @@ def palm_quaternion(normal, thumb) -> np.ndarray:
     t = np.asarray(thumb, float)
     single = n.ndim == 1
     n, t = np.atleast_2d(n), np.atleast_2d(t)
-    n = n / np.linalg.norm(n, axis=1, keepdims=True)
+    for name, a in (("normal", n), ("thumb", t)):
+        if a.ndim != 2 or a.shape[1] != 3:
+            raise ValueError(f"{name}: expected shape (3,) or (N, 3), got {np.shape(normal if name == 'normal' else thumb)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name}: must be finite (got NaN or infinity)")
+    norm_n = np.linalg.norm(n, axis=1, keepdims=True)
+    if np.any(norm_n < 1e-12):
+        raise ValueError("normal: must be a non-zero vector")
+    n = n / norm_n
     t = t - np.sum(t * n, axis=1, keepdims=True) * n
     norm_t = np.linalg.norm(t, axis=1, keepdims=True)
     if np.any(norm_t < 1e-9):
