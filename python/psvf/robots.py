@@ -40,7 +40,8 @@ ROBOTS = {"wam": "wam7.urdf", "wam7": "wam7.urdf", "denso": "vs060.urdf", "vs060
 #: Default frame of each shipped robot (the tip of its chain).
 DEFAULT_FRAME = {"wam7.urdf": "palm", "vs060.urdf": "target"}
 
-#: The WAM's folded home pose (libbarrett wam7w.conf ``home``), rad.
+#: The WAM's folded home pose, rad: libbarrett wam7w.conf ``home`` is (0, -1.9, 0, 3.14, 0, 0, 0); J4 here is
+#: 3.1, 0.04 rad inside its upper limit pi.
 WAM_HOME = np.array([0.0, -1.9, 0.0, 3.1, 0.0, 0.0, 0.0])
 #: A non-singular WAM working pose, palm in front of the robot, rad.
 WAM_READY = np.array([0.0, 0.6, 0.0, 1.6, 0.0, 0.9, 0.0])
