@@ -239,3 +239,26 @@ def test_example_writes_its_figures(tmp_path):
     subprocess.run([sys.executable, str(script), "--out", str(tmp_path)], check=True, capture_output=True)
     for name in ("robot_wam_poses.png", "robot_wam_step_response.png"):
         assert (tmp_path / name).stat().st_size > 10_000
+
+
+def test_state_properties_are_snapshots_not_views_that_change_later(wam, denso):
+    """history.append(sim.q) must record each state, not the last one many times."""
+    sim = robots.ArmSim(wam, dt=0.001)
+    sim.set_state(robots.WAM_READY)
+    ctl = robots.CartesianVelocityController(wam)
+    ctl.reset(sim.q)
+    q0, tau_hist, q_hist, sp_hist = sim.q, [], [], []
+    for _ in range(3):
+        tau_hist.append(ctl.update(np.array([0.05, 0, 0, 0, 0, 0.2]), sim.q, sim.qd))
+        sim.step(tau_hist[-1], n=20)
+        q_hist.append(sim.q)
+        sp_hist.append(ctl.setpoint)
+    np.testing.assert_array_equal(q0, robots.WAM_READY)  # taken before any step
+    assert not np.array_equal(q_hist[0], q_hist[2]) and not np.array_equal(sp_hist[0], sp_hist[2])
+    np.testing.assert_array_equal(q_hist[2], sim.q)
+    pos = robots.TargetPositioner(denso, q0=robots.DENSO_READY)
+    before = pos.q
+    pos.move_to_joints(robots.DENSO_READY + 0.1)
+    pos.step(50)
+    np.testing.assert_array_equal(before, robots.DENSO_READY)
+    assert not np.array_equal(pos.q, before)

@@ -21,6 +21,9 @@ namespace py = pybind11;
 namespace psvf::bindings {
 namespace {
 
+// State properties (q, qd, setpoints, torques, ...) are returned as copies: a view of the object's
+// buffer would change under the caller at the next step (``history.append(sim.q)`` would record the
+// last state many times).
 using Vec = Eigen::VectorXd;
 using OptVec = std::optional<Eigen::VectorXd>;
 
@@ -106,7 +109,7 @@ stay within velocity_fraction * qd_max.)doc")
       .def_property_readonly("last_sigma_min", &TwistSolver::last_sigma_min)
       .def_property_readonly("last_lambda", &TwistSolver::last_lambda)
       .def_property_readonly("last_scale", &TwistSolver::last_scale)
-      .def_property_readonly("last_weights", &TwistSolver::last_weights)
+      .def_property_readonly("last_weights", [](const TwistSolver& self) { return Vec(self.last_weights()); })
       .def_property_readonly("last_jacobian", [](const TwistSolver& s) { return Eigen::MatrixXd(s.last_jacobian()); });
 
   py::class_<JointPid>(m, "JointPid", R"doc(
@@ -148,13 +151,13 @@ gravity compensation. Gains default to JointPidGains.from_model(model, bandwidth
             return g;
           },
           py::arg("q"), "Gravity torques g(q) (n,) N m.")
-      .def_property_readonly("setpoint", &JointPid::setpoint, "Joint setpoint (n,) rad.")
-      .def_property_readonly("velocity_setpoint", &JointPid::velocity_setpoint, "Velocity reference (n,) rad/s.")
-      .def_property_readonly("acceleration_setpoint", &JointPid::acceleration_setpoint,
+      .def_property_readonly("setpoint", [](const JointPid& self) { return Vec(self.setpoint()); }, "Joint setpoint (n,) rad.")
+      .def_property_readonly("velocity_setpoint", [](const JointPid& self) { return Vec(self.velocity_setpoint()); }, "Velocity reference (n,) rad/s.")
+      .def_property_readonly("acceleration_setpoint", [](const JointPid& self) { return Vec(self.acceleration_setpoint()); },
                              "Acceleration reference (n,) rad/s^2.")
-      .def_property_readonly("model_torque", &JointPid::last_model_torque,
+      .def_property_readonly("model_torque", [](const JointPid& self) { return Vec(self.last_model_torque()); },
                              "Gravity (+ feedforward) torque of the last update (n,) N m.")
-      .def_property_readonly("integral", &JointPid::integral, "Integral term (n,) N m.")
+      .def_property_readonly("integral", [](const JointPid& self) { return Vec(self.integral()); }, "Integral term (n,) N m.")
       .def_property_readonly("gains", [](const JointPid& p) { return gains_dict(p.gains()); })
       .def_property_readonly("dt", &JointPid::dt);
 
@@ -199,10 +202,10 @@ and smoothed Coulomb friction, linearly implicit Euler at dt, joint limits as ha
             for (int i = 0; i < n; ++i) self.step(tau);
           },
           py::arg("tau"), py::arg("n") = 1, "Advances n steps of dt with torques tau (n,) N m held.")
-      .def_property_readonly("q", &ArmSim::q, "Joint positions (n,) rad.")
-      .def_property_readonly("qd", &ArmSim::qd, "Joint velocities (n,) rad/s.")
-      .def_property_readonly("qdd", &ArmSim::qdd, "Joint accelerations of the last step (n,) rad/s^2.")
-      .def_property_readonly("applied_torque", &ArmSim::applied_torque, "Torques of the last step (n,) N m.")
+      .def_property_readonly("q", [](const ArmSim& self) { return Vec(self.q()); }, "Joint positions (n,) rad.")
+      .def_property_readonly("qd", [](const ArmSim& self) { return Vec(self.qd()); }, "Joint velocities (n,) rad/s.")
+      .def_property_readonly("qdd", [](const ArmSim& self) { return Vec(self.qdd()); }, "Joint accelerations of the last step (n,) rad/s^2.")
+      .def_property_readonly("applied_torque", [](const ArmSim& self) { return Vec(self.applied_torque()); }, "Torques of the last step (n,) N m.")
       .def_property_readonly("time", &ArmSim::time, "Simulated time, s.")
       .def_property_readonly("dt", &ArmSim::dt)
       .def_property_readonly("stops_hit", &ArmSim::stops_hit, "Joints at a hard stop at the last step.")
@@ -252,14 +255,14 @@ torque.)doc")
           py::arg("twist"), py::arg("q"), py::arg("qd"), py::arg("strict") = true)
       .def("reset", [](CartesianVelocityController& self, const Vec& q) { self.reset(q); }, py::arg("q"),
            "Hold the pose q: setpoint = q, integral cleared.")
-      .def_property_readonly("qd_command", &CartesianVelocityController::qd_command,
+      .def_property_readonly("qd_command", [](const CartesianVelocityController& self) { return Vec(self.qd_command()); },
                              "Commanded joint velocity of the last update (n,) rad/s.")
-      .def_property_readonly("setpoint", &CartesianVelocityController::setpoint, "Joint setpoint (n,) rad.")
+      .def_property_readonly("setpoint", [](const CartesianVelocityController& self) { return Vec(self.setpoint()); }, "Joint setpoint (n,) rad.")
       .def_property_readonly("velocity_setpoint", [](const CartesianVelocityController& c) { return c.pid().velocity_setpoint(); },
                              "Filtered joint velocity reference (n,) rad/s tracked by the PID.")
       .def_property_readonly("twist_command", [](const CartesianVelocityController& c) { return Vec(c.twist_command()); },
                              "Twist of the last update (6,) (zero after a rejected one).")
-      .def_property_readonly("torque", &CartesianVelocityController::torque, "Torque of the last update (n,) N m.")
+      .def_property_readonly("torque", [](const CartesianVelocityController& self) { return Vec(self.torque()); }, "Torque of the last update (n,) N m.")
       .def_property_readonly("last_status", [](const CartesianVelocityController& c) { return psvf::to_string(c.last_status()); })
       .def_property_readonly("rejected_count", &CartesianVelocityController::rejected_count)
       .def_property_readonly("sigma_min", [](const CartesianVelocityController& c) { return c.solver().last_sigma_min(); },
@@ -316,8 +319,8 @@ frame.)doc")
           },
           py::arg("n") = 1, "Advance n periods of dt.")
       .def("set_q", &TargetPositioner::set_q, py::arg("q"))
-      .def_property_readonly("q", &TargetPositioner::q, "Joints (n,) rad.")
-      .def_property_readonly("qd", &TargetPositioner::qd, "Joint velocities (n,) rad/s.")
+      .def_property_readonly("q", [](const TargetPositioner& self) { return Vec(self.q()); }, "Joints (n,) rad.")
+      .def_property_readonly("qd", [](const TargetPositioner& self) { return Vec(self.qd()); }, "Joint velocities (n,) rad/s.")
       .def_property_readonly("pose", [](const TargetPositioner& p) { return Eigen::Matrix4d(p.pose().matrix()); },
                              "Current target pose (4, 4) in the base frame.")
       .def_property_readonly("position", [](const TargetPositioner& p) { return Eigen::Vector3d(p.pose().translation()); },
@@ -325,7 +328,7 @@ frame.)doc")
       .def_property_readonly("quaternion", [](const TargetPositioner& p) { return Eigen::Vector4d(p.orientation().coeffs()); },
                              "Current target orientation as a scalar-last quaternion (4,) (x, y, z, w).")
       .def_property_readonly("goal_pose", [](const TargetPositioner& p) { return Eigen::Matrix4d(p.goal_pose().matrix()); })
-      .def_property_readonly("goal_q", &TargetPositioner::goal_q)
+      .def_property_readonly("goal_q", [](const TargetPositioner& self) { return Vec(self.goal_q()); })
       .def_property_readonly("done", &TargetPositioner::done)
       .def_property_readonly("time", &TargetPositioner::trajectory_time, "Time along the trajectory, s.")
       .def_property_readonly("duration", &TargetPositioner::duration, "Trajectory duration, s.")
