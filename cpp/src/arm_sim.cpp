@@ -55,6 +55,23 @@ ArmSim::ArmSim(const RobotModel& model, double dt, const ArmSimOptions& options)
   opt_.friction = option_or(options.friction, model.friction(), "friction", n_);
   opt_.armature = option_or(options.armature, model.armature(), "armature", n_);
   q_ = q_.cwiseMax(model.q_min()).cwiseMin(model.q_max());
+  // Forward dynamics needs a positive definite joint-space inertia: a URDF without <inertial> blocks
+  // (a kinematics-only description) would otherwise give NaN states from the first step.
+  kq_.data = q_;
+  dyn_.JntToMass(kq_, M_);
+  A_ = M_.data;
+  A_.diagonal() += opt_.armature;
+  llt_.compute(A_);
+  if (llt_.info() != Eigen::Success || !(A_.diagonal().array() > 0.0).all()) {
+    std::string zero;
+    for (int j = 0; j < n_; ++j) {
+      if (!(A_(j, j) > 0.0)) zero += (zero.empty() ? "" : ", ") + model.joint_names()[static_cast<std::size_t>(j)];
+    }
+    throw std::invalid_argument("ArmSim: the joint-space inertia of '" + model.name() + "' (URDF '" + model.source() +
+                                "') is not positive definite at the start pose" +
+                                (zero.empty() ? std::string() : " (no inertia about joints " + zero + ")") +
+                                ": its links need <inertial> blocks, or give an armature");
+  }
 }
 
 void ArmSim::set_state(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd) {
@@ -90,6 +107,7 @@ Status ArmSim::step(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept {
   }
   llt_.compute(A_);
   llt_.solveInPlace(rhs_);  // rhs_ = Δqd
+  if (llt_.info() != Eigen::Success || !rhs_.allFinite()) return Status::kNonFinite;  // state unchanged
   qd_ += rhs_;
   qdd_ = rhs_ / dt_;
   q_ += dt_ * qd_;

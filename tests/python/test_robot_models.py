@@ -262,3 +262,29 @@ def test_state_properties_are_snapshots_not_views_that_change_later(wam, denso):
     pos.step(50)
     np.testing.assert_array_equal(before, robots.DENSO_READY)
     assert not np.array_equal(pos.q, before)
+
+
+_TWO_LINKS = """<robot name="two"><link name="a"/>{b}{c}
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.1 0 0"/><axis xyz="0 1 0"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"""
+_INERTIAL = ('<link name="{n}"><inertial><origin xyz="0.05 0 0"/><mass value="1"/>'
+             '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>')
+
+
+def test_arm_sim_refuses_a_kinematics_only_urdf():
+    """Without <inertial> blocks the joint-space inertia is zero: forward dynamics is undefined and
+    the simulation gave NaN states from the first step."""
+    bare = robots.RobotModel.from_string(_TWO_LINKS.format(b='<link name="b"/>', c='<link name="c"/>'),
+                                         source_name="bare.urdf")
+    assert bare.fk(np.zeros(2)).shape == (4, 4)  # kinematics is fine
+    with pytest.raises(ValueError, match=r"not positive definite.*joints j1, j2.*<inertial>"):
+        robots.ArmSim(bare)
+    sim = robots.ArmSim(bare, armature=np.full(2, 0.01))  # rotor inertia alone makes it well posed
+    sim.step(np.array([0.01, 0.0]), n=100)
+    assert np.all(np.isfinite(sim.q)) and sim.q[0] == pytest.approx(0.5 * 0.01 / 0.01 * 0.1 ** 2, rel=0.05)
+    full = robots.RobotModel.from_string(_TWO_LINKS.format(b=_INERTIAL.format(n="b"), c=_INERTIAL.format(n="c")))
+    sim = robots.ArmSim(full, gravity=np.zeros(3))
+    sim.step(np.zeros(2), n=10)
+    assert np.all(np.isfinite(sim.q))

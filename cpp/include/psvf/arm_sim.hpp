@@ -36,14 +36,16 @@ class ArmSim {
  public:
   /// \param model the arm (must outlive this). \param dt integration step, s (> 0; 0.0005–0.001 typical).
   /// The state starts at q = 0 clamped into the limits, q̇ = 0.
-  /// \throws std::invalid_argument for a bad dt or option sizes.
+  /// \throws std::invalid_argument for a bad dt or option sizes, or a joint-space inertia (with the
+  ///         armature) that is not positive definite at the start pose (links without <inertial>).
   explicit ArmSim(const RobotModel& model, double dt = 0.001, const ArmSimOptions& options = {});
 
   /// Sets the state. \param q (n) rad, \param qd (n) rad/s. \throws std::invalid_argument on bad input.
   void set_state(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd);
 
   /// Advances one step dt with joint torques τ (n), N·m (held over the step).
-  /// \return kOk; kBadShape / kNonFinite (state unchanged).
+  /// \return kOk; kBadShape / kNonFinite (state unchanged): a wrong size, a non-finite τ, or a step
+  ///         that would give a non-finite state (singular inertia at this pose).
   Status step(const Eigen::Ref<const Eigen::VectorXd>& tau) noexcept;
 
   /// Joint positions q (n), rad.

@@ -199,7 +199,13 @@ and smoothed Coulomb friction, linearly implicit Euler at dt, joint limits as ha
           [](ArmSim& self, const Vec& tau, int n) {
             check_vector(tau, self.model().n_joints(), "tau");
             if (n < 1) throw std::invalid_argument("n must be >= 1, got " + std::to_string(n));
-            for (int i = 0; i < n; ++i) self.step(tau);
+            for (int i = 0; i < n; ++i) {
+              if (self.step(tau) != Status::kOk) {
+                throw std::invalid_argument("ArmSim.step: the dynamics step at t = " + std::to_string(self.time()) +
+                                            " s gives a non-finite state (singular joint-space inertia?); the "
+                                            "state is unchanged");
+              }
+            }
           },
           py::arg("tau"), py::arg("n") = 1, "Advances n steps of dt with torques tau (n,) N m held.")
       .def_property_readonly("q", [](const ArmSim& self) { return Vec(self.q()); }, "Joint positions (n,) rad.")
