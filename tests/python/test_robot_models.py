@@ -165,6 +165,21 @@ def test_pose_helpers_are_scalar_last():
     np.testing.assert_allclose(q, [0, 0, np.sin(0.25), np.cos(0.25)])
 
 
+@pytest.mark.parametrize("args, match", [
+    (([0, 0], [0, 0, 0, 1]), r"position must have shape \(3,\)"),
+    (([0, 0, 0], [0, 0, 1]), r"quat_xyzw must have shape \(4,\)"),
+    (([0, np.nan, 0], [0, 0, 0, 1]), "must be finite"),
+    (([0, 0, 0], [0, 0, 0, 0]), "non-zero quaternion"),
+])
+def test_pose_from_pq_names_the_bad_argument(args, match):
+    with pytest.raises(ValueError, match=match):
+        robots.pose_from_pq(*args)
+    T = np.eye(4)
+    T[1, 3] = np.inf
+    with pytest.raises(ValueError, match="pose must be finite"):
+        robots.pq_from_pose(T)
+
+
 # libbarrett wam7w.conf: link masses [kg] and centres of mass [m] in DH frame i
 WAM_MASS = [10.7677, 3.8749, 1.8023, 2.17266212, 0.35655692, 0.40915886, 0.07548270]
 WAM_COM = [(-4.43e-3, 121.89e-3, -0.66e-3), (-2.37e-3, 31.06e-3, 15.42e-3), (-38.26e-3, 207.51e-3, 0.03e-3),
@@ -224,3 +239,52 @@ def test_example_writes_its_figures(tmp_path):
     subprocess.run([sys.executable, str(script), "--out", str(tmp_path)], check=True, capture_output=True)
     for name in ("robot_wam_poses.png", "robot_wam_step_response.png"):
         assert (tmp_path / name).stat().st_size > 10_000
+
+
+def test_state_properties_are_snapshots_not_views_that_change_later(wam, denso):
+    """history.append(sim.q) must record each state, not the last one many times."""
+    sim = robots.ArmSim(wam, dt=0.001)
+    sim.set_state(robots.WAM_READY)
+    ctl = robots.CartesianVelocityController(wam)
+    ctl.reset(sim.q)
+    q0, tau_hist, q_hist, sp_hist = sim.q, [], [], []
+    for _ in range(3):
+        tau_hist.append(ctl.update(np.array([0.05, 0, 0, 0, 0, 0.2]), sim.q, sim.qd))
+        sim.step(tau_hist[-1], n=20)
+        q_hist.append(sim.q)
+        sp_hist.append(ctl.setpoint)
+    np.testing.assert_array_equal(q0, robots.WAM_READY)  # taken before any step
+    assert not np.array_equal(q_hist[0], q_hist[2]) and not np.array_equal(sp_hist[0], sp_hist[2])
+    np.testing.assert_array_equal(q_hist[2], sim.q)
+    pos = robots.TargetPositioner(denso, q0=robots.DENSO_READY)
+    before = pos.q
+    pos.move_to_joints(robots.DENSO_READY + 0.1)
+    pos.step(50)
+    np.testing.assert_array_equal(before, robots.DENSO_READY)
+    assert not np.array_equal(pos.q, before)
+
+
+_TWO_LINKS = """<robot name="two"><link name="a"/>{b}{c}
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.1 0 0"/><axis xyz="0 1 0"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"""
+_INERTIAL = ('<link name="{n}"><inertial><origin xyz="0.05 0 0"/><mass value="1"/>'
+             '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>')
+
+
+def test_arm_sim_refuses_a_kinematics_only_urdf():
+    """Without <inertial> blocks the joint-space inertia is zero: forward dynamics is undefined and
+    the simulation gave NaN states from the first step."""
+    bare = robots.RobotModel.from_string(_TWO_LINKS.format(b='<link name="b"/>', c='<link name="c"/>'),
+                                         source_name="bare.urdf")
+    assert bare.fk(np.zeros(2)).shape == (4, 4)  # kinematics is fine
+    with pytest.raises(ValueError, match=r"not positive definite.*joints j1, j2.*<inertial>"):
+        robots.ArmSim(bare)
+    sim = robots.ArmSim(bare, armature=np.full(2, 0.01))  # rotor inertia alone makes it well posed
+    sim.step(np.array([0.01, 0.0]), n=100)
+    assert np.all(np.isfinite(sim.q)) and sim.q[0] == pytest.approx(0.5 * 0.01 / 0.01 * 0.1 ** 2, rel=0.05)
+    full = robots.RobotModel.from_string(_TWO_LINKS.format(b=_INERTIAL.format(n="b"), c=_INERTIAL.format(n="c")))
+    sim = robots.ArmSim(full, gravity=np.zeros(3))
+    sim.step(np.zeros(2), n=10)
+    assert np.all(np.isfinite(sim.q))
