@@ -4,6 +4,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "command_scale.hpp"
 #include "psvf/no_malloc.hpp"
 #include "psvf/positive_span_fixture.hpp"
 
@@ -29,6 +30,7 @@ ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
   q_.setZero(n, n);
   r_.setZero(n, n);
   residual_.setZero(n);
+  phi_scaled_.setZero(n);
   passive_.assign(static_cast<size_t>(n), -1);
   in_passive_.assign(static_cast<size_t>(capacity), 0);
 }
@@ -74,6 +76,12 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   if (!shape_ok) return Status::kBadShape;
   if (delta_star.cols() > capacity_) return Status::kOverCapacity;
   if (!phi.allFinite()) return Status::kNonFinite;
+  // φ_Δ and λ are homogeneous of degree 1 in φ: solve for b = φ·2^−e when ‖φ‖ would over- or
+  // underflow, and scale back at the end.
+  const int e = detail::command_exponent(phi);
+  if (e != 0) detail::scale_by_power_of_two(phi, -e, phi_scaled_);
+  const Eigen::Ref<const Eigen::VectorXd> b =
+      e != 0 ? Eigen::Ref<const Eigen::VectorXd>(phi_scaled_) : phi;
 
   const int m = static_cast<int>(delta_star.cols());
   lambda_.head(m).setZero();
@@ -83,12 +91,12 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   auto grad = grad_.head(m);
   colnorm.noalias() = delta_star.colwise().norm().transpose();
   if (!std::isfinite(colnorm.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
-  const double b_norm = phi.norm();
+  const double b_norm = b.norm();
   if (b_norm == 0.0) return Status::kOk;
   // 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.
   scale = (colnorm.array() > kZeroLength).select(colnorm.array().inverse(), 0.0);
   std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
-  residual_ = phi;
+  residual_ = b;
   double r_norm = b_norm;
   const int max_iter = 3 * (n_ + m) + 30;
 
@@ -112,7 +120,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
     bool first = true;
     while (iterations_ < max_iter) {
       ++iterations_;
-      if (!solve_passive(delta_star, phi)) {  // t is numerically in the span: optimal already
+      if (!solve_passive(delta_star, b)) {  // t is numerically in the span: optimal already
         --num_passive_;
         in_passive_[t] = 0;
         scale[t] = 1.0 / colnorm[t];
@@ -162,7 +170,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
       num_passive_ = w;
       if (w == 0) break;
     }
-    residual_ = phi;
+    residual_ = b;
     for (int i = 0; i < num_passive_; ++i)
       residual_.noalias() -= x_[i] * delta_star.col(passive_[static_cast<size_t>(i)]);
     if (converged) break;
@@ -170,8 +178,14 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
     if (!(new_norm < r_norm)) break;  // no progress (rounding level): the residual only decreases
     r_norm = new_norm;
   }
-  for (int i = 0; i < num_passive_; ++i) lambda_[passive_[static_cast<size_t>(i)]] = x_[i];
-  phi_delta = phi - residual_;
+  for (int i = 0; i < num_passive_; ++i)
+    lambda_[passive_[static_cast<size_t>(i)]] = e != 0 ? std::ldexp(x_[i], e) : x_[i];
+  if (e == 0) {
+    phi_delta = phi - residual_;
+  } else {
+    residual_ = b - residual_;
+    detail::scale_by_power_of_two(residual_, e, phi_delta);
+  }
   return Status::kOk;
 }
 

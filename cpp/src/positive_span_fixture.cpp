@@ -6,6 +6,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "command_scale.hpp"
 #include "psvf/no_malloc.hpp"
 
 namespace psvf {
@@ -89,6 +90,7 @@ GreedySelector::GreedySelector(int n, int capacity, GreedyTolerances tol)
   sq_.setZero(capacity);
   dot_.setZero(capacity);
   residual_.setZero(n);
+  phi_scaled_.setZero(n);
   unit_.setZero(n);
   coeff_.setZero(capacity);
   key_.setZero(capacity);
@@ -232,10 +234,23 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
   if (st != Status::kOk) return st;
   const int m = static_cast<int>(delta_star.cols());
   if (m == 0) return Status::kOk;
-  const Status run = n_ == 6 && fast_path_ ? run_greedy<6>(phi.data(), delta_star.data(), delta_star.outerStride(), m)
-                             : run_greedy<Eigen::Dynamic>(phi.data(), delta_star.data(),
+  // φ_Δ is homogeneous of degree 1 in φ: run on φ·2^−e when ‖φ‖ would over- or underflow.
+  const int e = detail::command_exponent(phi);
+  const double* phi_data = phi.data();
+  if (e != 0) {
+    detail::scale_by_power_of_two(phi, -e, phi_scaled_);
+    phi_data = phi_scaled_.data();
+  }
+  const Status run = n_ == 6 && fast_path_ ? run_greedy<6>(phi_data, delta_star.data(), delta_star.outerStride(), m)
+                             : run_greedy<Eigen::Dynamic>(phi_data, delta_star.data(),
                                                           delta_star.outerStride(), m);
-  if (run == Status::kOk) phi_delta = phi - residual_;
+  if (run != Status::kOk) return run;
+  if (e == 0) {
+    phi_delta = phi - residual_;
+  } else {
+    residual_ = phi_scaled_ - residual_;
+    detail::scale_by_power_of_two(residual_, e, phi_delta);
+  }
   return run;
 }
 

@@ -141,7 +141,7 @@ TEST_P(FilterAllocation, FilterNeverAllocates) {
     for (int i = 0; i < n; ++i) big(i, j) = nd(gen);
   Eigen::MatrixXd translational = Eigen::MatrixXd::Zero(n, 8);
   translational.topRows(3) = big.topLeftCorner(3, 8);
-  Eigen::VectorXd phi(n), v(n), bad_phi(n), short_v(n - 1);
+  Eigen::VectorXd phi(n), v(n), bad_phi(n), short_v(n - 1), scaled(n);
   bad_phi.setConstant(std::numeric_limits<double>::quiet_NaN());
   Eigen::MatrixXd wrong_rows(n - 1, 8), over(n, capacity + 1);
   wrong_rows.setOnes();
@@ -162,11 +162,16 @@ TEST_P(FilterAllocation, FilterNeverAllocates) {
       ok += fixture.filter(phi, big.leftCols(8), short_v) == psvf::Status::kBadShape;
       fixture.greedy().select(phi, big.leftCols(64), v);
       fixture.cone().project(phi, big.leftCols(64), v);
+      // commands whose norm would over- or underflow take the rescaled path
+      scaled = phi * 1e200;
+      ok += fixture.filter(scaled, big.leftCols(8), v) == psvf::Status::kOk;
+      scaled = phi * 1e-200;
+      ok += fixture.filter(scaled, big.leftCols(8), v) == psvf::Status::kOk;
     }
     count = c.count();
   }
   EXPECT_EQ(count, 0);
-  EXPECT_EQ(ok, 50 * 11);
+  EXPECT_EQ(ok, 50 * 13);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothMethods, FilterAllocation,

@@ -140,6 +140,28 @@ TEST_P(BothMethods, ErrorStatusesZeroTheOutput) {
   EXPECT_LT((v - phi).norm(), 1e-15);
 }
 
+TEST_P(BothMethods, CommandScaleDoesNotMatterEvenWhereItsNormOverflows) {
+  // φ_Δ is homogeneous in φ: a command inside the cone of {e1, e2} passes unchanged and one
+  // away from it is all residual, whatever its magnitude, down to subnormals and up to 1e300
+  // (where ‖φ‖² over- or underflows).
+  psvf::PositiveSpanFixture f(3, 0.0, GetParam(), 4);
+  MatrixXd d = MatrixXd::Zero(3, 2);
+  d(0, 0) = 1.0;
+  d(1, 1) = 2.0;
+  VectorXd inside(3), away(3), mixed(3), v(3);
+  inside << 3.0, 4.0, 0.0;
+  away << -3.0, -4.0, 0.0;
+  mixed << 3.0, -4.0, 5.0;  // φ_Δ = (3, 0, 0)
+  for (double a : {1e-310, 1e-200, 1e-160, 1.0, 1e160, 1e200, 1e300}) {
+    ASSERT_EQ(f.filter(a * inside, d, v), Status::kOk) << a;
+    EXPECT_LT((v / a - inside).norm(), 1e-14) << a;
+    ASSERT_EQ(f.filter(a * away, d, v), Status::kOk) << a;
+    EXPECT_EQ(v.norm(), 0.0) << a;
+    ASSERT_EQ(f.filter(a * mixed, d, v), Status::kOk) << a;
+    EXPECT_LT((v / a - Eigen::Vector3d(3.0, 0.0, 0.0)).norm(), 1e-14) << a;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Core, BothMethods, ::testing::Values(Method::kGreedy, Method::kCone),
                          [](const auto& info) { return std::string(psvf::to_string(info.param)); });
 

@@ -195,6 +195,28 @@ def test_homogeneous_in_extreme_scales(method):
             assert np.allclose(got / a, base, rtol=0, atol=1e-9 * np.linalg.norm(phi)), (a, b)
 
 
+@pytest.mark.parametrize("method", ["greedy", "cone"])
+def test_command_scale_beyond_norm_overflow(method):
+    # |φ| ≥ 1e155 overflows ‖φ‖² and |φ| ≤ 1e-155 underflows it; the law is homogeneous in φ,
+    # so the result (and the greedy picks) must not change, down to subnormals and up to 1e300
+    rng = np.random.default_rng(11)
+    for trial in range(60):
+        n = DIMS[trial % 3]
+        d, phi = random_case(rng, n, KINDS[trial % len(KINDS)])
+        phi = phi / np.abs(phi).max()
+        base = psvf.project(d, phi, method)
+        picks = psvf.pos_vectors(d, phi)
+        for a in (1e-310, 1e-250, 1e-160, 1e160, 1e250, 1e300):
+            got = psvf.project(d, phi * a, method)
+            assert np.allclose(got / a, base, rtol=0, atol=1e-9 * np.linalg.norm(phi)), (a, method)
+            if method == "greedy":
+                assert psvf.pos_vectors(d, phi * a) == picks, a
+            else:
+                _, lam = cone_project(d, phi * a)
+                _, lam1 = cone_project(d, phi)
+                assert np.allclose(d @ (lam / a), d @ lam1, rtol=0, atol=1e-9 * np.linalg.norm(phi))
+
+
 def test_greedy_can_leave_the_cone_but_cone_cannot():
     # DESIGN.md: the greedy rule can leave the cone, the exact one never does. Find greedy
     # results outside the cone (NNLS residual of φ_Δ > 0) and check the cone result there.

@@ -73,6 +73,7 @@ class GreedySelector {
   Eigen::VectorXd coeff_;       // capacity, Δ̂_k·d for the latest pick
   Eigen::VectorXd key_;         // capacity, p²/s for selectable columns (p > 0), else −1
   Eigen::VectorXd residual_;    // n, deflated command φ'
+  Eigen::VectorXd phi_scaled_;  // n, φ·2^−e when |φ| is outside [1e-100, 1e100]
   Eigen::VectorXd unit_;        // n, candidate deflated column
   std::vector<char> verified_;  // capacity, sq_/dot_ recomputed explicitly in this pick
   std::vector<int> picked_;     // n
@@ -128,6 +129,7 @@ class ConeProjector {
   Eigen::MatrixXd q_;           // n × n  (Gram–Schmidt basis of passive columns)
   Eigen::MatrixXd r_;           // n × n
   Eigen::VectorXd residual_;    // n
+  Eigen::VectorXd phi_scaled_;  // n, φ·2^−e when |φ| is outside [1e-100, 1e100]
   std::vector<int> passive_;    // n
   std::vector<char> in_passive_;  // capacity
 };
