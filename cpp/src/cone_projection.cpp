@@ -71,6 +71,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   PSVF_NO_MALLOC_SCOPE();
   iterations_ = 0;
   num_passive_ = 0;
+  num_columns_ = 0;
   const bool shape_ok = phi.size() == n_ && delta_star.rows() == n_ && phi_delta.size() == n_;
   phi_delta.setZero();
   if (!shape_ok) return Status::kBadShape;
@@ -91,6 +92,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   auto grad = grad_.head(m);
   colnorm.noalias() = delta_star.colwise().norm().transpose();
   if (!std::isfinite(colnorm.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
+  num_columns_ = m;
   const double b_norm = b.norm();
   if (b_norm == 0.0) return Status::kOk;
   // 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.

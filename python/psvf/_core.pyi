@@ -56,7 +56,7 @@ class PositiveSpanFixture:
         """Greedy: picked columns in pick order; cone: columns with λ > 0."""
     @property
     def last_lambda(self) -> FloatArray:
-        """Cone: λ ≥ 0 of the last filter() (first m entries valid)."""
+        """Cone: λ (m,) ≥ 0 of the last filter(), φ_Δ = δ*λ; empty for greedy."""
 
 def pos_vectors(delta_star: ArrayLike, phi: ArrayLike) -> list[int]: ...
 def project(delta_star: ArrayLike, phi: ArrayLike, method: Union[str, Method] = "greedy") -> FloatArray: ...

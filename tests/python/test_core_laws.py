@@ -80,6 +80,23 @@ def test_per_dimension_c_tau_and_fixture_object():
     assert f.n == 3 and f.capacity == 2 and f.method == "greedy"
 
 
+def test_last_lambda_has_the_last_calls_columns_only():
+    # λ (m,) of the last cone filter: a call with fewer columns must not show the λ of columns
+    # that an earlier, larger call had
+    f = psvf.PositiveSpanFixture(3, 0.5, "cone", capacity=4)
+    f.filter([1.0, 1.0, 1.0], 2.0 * np.eye(3))
+    assert np.allclose(f.last_lambda, [0.5, 0.5, 0.5])
+    f.filter([1.0, 1.0, 1.0], np.array([[1.0], [0.0], [0.0]]))
+    assert np.allclose(f.last_lambda, [1.0])
+    d = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+    f.filter([3.0, -4.0, 5.0], d)
+    assert np.allclose(f.last_lambda, [3.0, 0.0])
+    assert np.allclose(d @ f.last_lambda, f.last_projection)
+    g = psvf.PositiveSpanFixture(3, 0.5, "greedy", capacity=4)
+    g.filter([1.0, 1.0, 1.0], np.eye(3))
+    assert g.last_lambda.shape == (0,)
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_filter_batch_equals_filter(method):
     rng = np.random.default_rng(2)

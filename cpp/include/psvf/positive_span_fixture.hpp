@@ -100,8 +100,10 @@ class ConeProjector {
                  const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
                  Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept;
 
-  /// Coefficients λ of the last project() (first m entries valid, all ≥ 0).
+  /// Coefficients λ of the last project() (first num_columns() entries valid, all ≥ 0).
   const Eigen::VectorXd& lambda() const noexcept { return lambda_; }
+  /// Number m of fixture columns of the last project() (0 after an error status).
+  int num_columns() const noexcept { return num_columns_; }
   /// Number of active-set iterations of the last project().
   int iterations() const noexcept { return iterations_; }
   /// Number of columns with λ > 0 after the last project().
@@ -119,6 +121,7 @@ class ConeProjector {
   int capacity_;
   int iterations_ = 0;
   int num_passive_ = 0;
+  int num_columns_ = 0;
   Eigen::VectorXd lambda_;      // capacity
   Eigen::VectorXd colnorm_;     // capacity, column lengths
   Eigen::VectorXd scale_;       // capacity, 1/‖d_j‖ for selectable columns, 0 otherwise

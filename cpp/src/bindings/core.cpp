@@ -352,8 +352,9 @@ PositiveSpanFixture(n, c_tau, method="greedy", capacity=64)
             return head(f.cone().active(), f.cone().num_active());
           }, "columns used by the last filter(): greedy picks in pick order, or the cone's columns with λ > 0")
       .def_property_readonly("last_lambda", [](PositiveSpanFixture& f) {
-            return vec_out(f.cone().lambda());
-          }, "cone method: coefficients λ ≥ 0 of the last filter() (first m entries valid)")
+            if (f.method() != Method::kCone) return vec_out(Eigen::VectorXd());
+            return vec_out(f.cone().lambda().head(f.cone().num_columns()));
+          }, "cone method: coefficients λ (m,) ≥ 0 of the last filter(), φ_Δ = δ*λ; empty for greedy or after an error")
       .def("__repr__", [](const PositiveSpanFixture& f) {
         return "PositiveSpanFixture(n=" + std::to_string(f.n()) + ", method=\"" +
                to_string(f.method()) + "\", capacity=" + std::to_string(f.capacity()) + ")";
