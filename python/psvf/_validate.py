@@ -14,9 +14,14 @@ def as_float_array(x, name: str) -> np.ndarray:
     if x is None:
         raise ValueError(f"{name}: expected an array of numbers, got None")
     try:
-        a = np.asarray(x, dtype=np.float64)
+        raw = np.asarray(x)
+        # strings ("0.5") would be parsed and complex values silently lose their imaginary part
+        if raw.dtype.kind in "USVc":
+            raise TypeError
+        a = raw.astype(np.float64, copy=False)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected an array of numbers, got {type(x).__name__}") from None
+        what = type(x).__name__ if not isinstance(x, np.ndarray) else f"an array of {x.dtype}"
+        raise ValueError(f"{name}: expected an array of numbers, got {what}") from None
     return a
 
 

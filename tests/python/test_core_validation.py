@@ -143,3 +143,17 @@ def test_generator_and_rotation_errors():
     for fn, match in cases:
         with pytest.raises(ValueError, match=match):
             fn()
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], "0.5"), r"c_tau: expected an array of numbers, got str"),
+    (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], ["0.5"] * 3), r"c_tau: expected an array of numbers"),
+    (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], np.full(3, 0.5 + 1j)),
+     r"c_tau: expected an array of numbers, got an array of complex128"),
+    (lambda: psvf.ortho_impedance(["1", "0", "0"], 0.2), r"direction: expected an array of numbers"),
+    (lambda: rotations.log(np.array([0, 0, 0, 1 + 1j])), r"q: expected an array of numbers"),
+])
+def test_strings_and_complex_are_not_numbers(call, match):
+    # numpy would parse "0.5" and drop imaginary parts; the Python-side checks must not
+    with pytest.raises(ValueError, match=match):
+        call()
