@@ -157,3 +157,13 @@ def test_strings_and_complex_are_not_numbers(call, match):
     # numpy would parse "0.5" and drop imaginary parts; the Python-side checks must not
     with pytest.raises(ValueError, match=match):
         call()
+
+
+@pytest.mark.parametrize("bad", [NAN, INF, -INF])
+def test_non_finite_time_step_and_arc_length(bad):
+    # these returned NaN quaternions / an arbitrary path point instead of an error
+    with pytest.raises(ValueError, match=r"dt: expected a finite time step"):
+        psvf._core.integrate_world([0, 0, 0, 1], [0, 0, 1], bad)
+    follower = psvf._core.PathFollower(np.array([[0, 0, 0], [1, 0, 0]], float), 0.1)
+    with pytest.raises(ValueError, match=r"s: expected a finite arc length"):
+        follower.point_at(bad)

@@ -429,6 +429,7 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
       }, py::arg("q1"), py::arg("q2"), "total angle (rad, [0, π]) between two orientations");
   m.def("integrate_world", [](py::handle q, py::handle omega, double dt) {
         CArray w = vector_arg(omega, "omega", 3);
+        if (!std::isfinite(dt)) fail("dt: expected a finite time step (s), got " + std::to_string(dt));
         return quat_out(integrate_world(quat_arg(q, "q"), Eigen::Vector3d(vmap(w)), dt));
       }, py::arg("q"), py::arg("omega"), py::arg("dt"), "exp(ω dt) ⊗ q, normalised (x, y, z, w)");
 
@@ -504,7 +505,10 @@ PathFollower(path (K, 3), spacing, ahead=3, behind=0); .generate(p (3,)) -> (6, 
              check_status(f.generate(Eigen::Vector3d(vmap(pp)), o), "generate");
              return out;
            }, py::arg("p"))
-      .def("point_at", [](const fixtures::PathFollower& f, double s) { return Eigen::Vector3d(f.point_at(s)); }, py::arg("s"))
+      .def("point_at", [](const fixtures::PathFollower& f, double s) {
+             if (!std::isfinite(s)) fail("s: expected a finite arc length (m), got " + std::to_string(s));
+             return Eigen::Vector3d(f.point_at(s));
+           }, py::arg("s"))
       .def("nearest_arc_length", [](const fixtures::PathFollower& f, py::handle p) {
              CArray pp = vector_arg(p, "p", 3);
              return f.nearest_arc_length(Eigen::Vector3d(vmap(pp)));
