@@ -73,6 +73,7 @@ class GreedySelector {
   Eigen::VectorXd coeff_;       // capacity, Δ̂_k·d for the latest pick
   Eigen::VectorXd key_;         // capacity, p²/s for selectable columns (p > 0), else −1
   Eigen::VectorXd residual_;    // n, deflated command φ'
+  Eigen::VectorXd phi_scaled_;  // n, φ·2^−e when |φ| is outside [1e-100, 1e100]
   Eigen::VectorXd unit_;        // n, candidate deflated column
   std::vector<char> verified_;  // capacity, sq_/dot_ recomputed explicitly in this pick
   std::vector<int> picked_;     // n
@@ -99,8 +100,10 @@ class ConeProjector {
                  const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
                  Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept;
 
-  /// Coefficients λ of the last project() (first m entries valid, all ≥ 0).
+  /// Coefficients λ of the last project() (first num_columns() entries valid, all ≥ 0).
   const Eigen::VectorXd& lambda() const noexcept { return lambda_; }
+  /// Number m of fixture columns of the last project() (0 after an error status).
+  int num_columns() const noexcept { return num_columns_; }
   /// Number of active-set iterations of the last project().
   int iterations() const noexcept { return iterations_; }
   /// Number of columns with λ > 0 after the last project().
@@ -118,6 +121,7 @@ class ConeProjector {
   int capacity_;
   int iterations_ = 0;
   int num_passive_ = 0;
+  int num_columns_ = 0;
   Eigen::VectorXd lambda_;      // capacity
   Eigen::VectorXd colnorm_;     // capacity, column lengths
   Eigen::VectorXd scale_;       // capacity, 1/‖d_j‖ for selectable columns, 0 otherwise
@@ -128,6 +132,7 @@ class ConeProjector {
   Eigen::MatrixXd q_;           // n × n  (Gram–Schmidt basis of passive columns)
   Eigen::MatrixXd r_;           // n × n
   Eigen::VectorXd residual_;    // n
+  Eigen::VectorXd phi_scaled_;  // n, φ·2^−e when |φ| is outside [1e-100, 1e100]
   std::vector<int> passive_;    // n
   std::vector<char> in_passive_;  // capacity
 };

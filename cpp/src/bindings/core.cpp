@@ -352,8 +352,9 @@ PositiveSpanFixture(n, c_tau, method="greedy", capacity=64)
             return head(f.cone().active(), f.cone().num_active());
           }, "columns used by the last filter(): greedy picks in pick order, or the cone's columns with λ > 0")
       .def_property_readonly("last_lambda", [](PositiveSpanFixture& f) {
-            return vec_out(f.cone().lambda());
-          }, "cone method: coefficients λ ≥ 0 of the last filter() (first m entries valid)")
+            if (f.method() != Method::kCone) return vec_out(Eigen::VectorXd());
+            return vec_out(f.cone().lambda().head(f.cone().num_columns()));
+          }, "cone method: coefficients λ (m,) ≥ 0 of the last filter(), φ_Δ = δ*λ; empty for greedy or after an error")
       .def("__repr__", [](const PositiveSpanFixture& f) {
         return "PositiveSpanFixture(n=" + std::to_string(f.n()) + ", method=\"" +
                to_string(f.method()) + "\", capacity=" + std::to_string(f.capacity()) + ")";
@@ -428,6 +429,7 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
       }, py::arg("q1"), py::arg("q2"), "total angle (rad, [0, π]) between two orientations");
   m.def("integrate_world", [](py::handle q, py::handle omega, double dt) {
         CArray w = vector_arg(omega, "omega", 3);
+        if (!std::isfinite(dt)) fail("dt: expected a finite time step (s), got " + std::to_string(dt));
         return quat_out(integrate_world(quat_arg(q, "q"), Eigen::Vector3d(vmap(w)), dt));
       }, py::arg("q"), py::arg("omega"), py::arg("dt"), "exp(ω dt) ⊗ q, normalised (x, y, z, w)");
 
@@ -503,7 +505,10 @@ PathFollower(path (K, 3), spacing, ahead=3, behind=0); .generate(p (3,)) -> (6, 
              check_status(f.generate(Eigen::Vector3d(vmap(pp)), o), "generate");
              return out;
            }, py::arg("p"))
-      .def("point_at", [](const fixtures::PathFollower& f, double s) { return Eigen::Vector3d(f.point_at(s)); }, py::arg("s"))
+      .def("point_at", [](const fixtures::PathFollower& f, double s) {
+             if (!std::isfinite(s)) fail("s: expected a finite arc length (m), got " + std::to_string(s));
+             return Eigen::Vector3d(f.point_at(s));
+           }, py::arg("s"))
       .def("nearest_arc_length", [](const fixtures::PathFollower& f, py::handle p) {
              CArray pp = vector_arg(p, "p", 3);
              return f.nearest_arc_length(Eigen::Vector3d(vmap(pp)));
