@@ -95,6 +95,14 @@ class KinematicPipeline:
         return self._state
 
     @property
+    def ticks_per_input(self) -> int:
+        return self.ticks
+
+    @property
+    def control_period(self) -> float:
+        return self.dt
+
+    @property
     def time(self) -> float:
         return self._tick * self.dt
 

@@ -1,5 +1,127 @@
-"""Subcommands of this subsystem (see psvf.cli)."""
+"""``psvf experiment run | score | report`` (see psvf.cli)."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
 
 
 def register(subparsers) -> None:
-    """Adds this subsystem's subcommands to the ``psvf`` parser."""
+    """Adds ``experiment`` and its subcommands to the ``psvf`` parser."""
+    p = subparsers.add_parser("experiment", help="the grasping experiment: run a session, score it, report it")
+    sub = p.add_subparsers(dest="experiment_command", metavar="SUBCOMMAND")
+
+    r = sub.add_parser("run", help="run (or resume) a session of simulated subjects")
+    r.add_argument("--subjects", type=int, default=None, help="number of subjects (default: config, 9)")
+    r.add_argument("--trials", type=int, default=None, help="trials per subject (default: config, 80)")
+    r.add_argument("--backend", choices=["inproc", "lcm"], default="inproc",
+                   help="inproc: in-process pipeline on a simulated clock (default); lcm: the running distributed system")
+    r.add_argument("--out", type=Path, default=None, help="session directory (default: sessions/<UTC time>)")
+    r.add_argument("--resume", action="store_true", help="continue the interrupted session in --out")
+    r.add_argument("--config", type=Path, default=None, help="TOML file merged over configs/experiment/default.toml")
+    r.add_argument("--mode", choices=["gamepad", "bmi"], default=None, help="protocol mode (default: config)")
+    r.add_argument("--seed", type=int, default=None, help="session seed (default: config)")
+    r.add_argument("--plant", choices=["wam", "kinematic"], default=None,
+                   help="inproc plant (default: the simulated WAM when built, else the kinematic palm)")
+    r.add_argument("--workers", type=int, default=None, help="processes (default: CPUs)")
+    r.add_argument("--report", action="store_true", help="write the report when the session completes")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=_run)
+
+    s = sub.add_parser("score", help="recompute the scores of a session from its samples and print the statistics")
+    s.add_argument("dir", type=Path)
+    s.set_defaults(func=_score)
+
+    rep = sub.add_parser("report", help="write figures and report.md of a session")
+    rep.add_argument("dir", type=Path)
+    rep.set_defaults(func=_report)
+    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
+
+
+def _config(args):
+    from psvf.experiment.config import load_config
+    from psvf.experiment.session import Session
+    if args.resume:
+        if args.out is None:
+            raise SystemExit("--resume needs --out DIR")
+        sess = Session(args.out)
+        if sess.exists():
+            return sess.manifest()["config"]
+    over = {}
+    if args.subjects is not None:
+        over["session.subjects"] = args.subjects
+    if args.trials is not None:
+        over["session.trials_per_subject"] = args.trials
+    if args.mode is not None:
+        over["session.mode"] = args.mode
+    if args.seed is not None:
+        over["session.seed"] = args.seed
+    return load_config(args.config, over)
+
+
+def _run(args) -> int:
+    cfg = _config(args)
+    out = args.out or Path("sessions") / time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+    t0 = time.perf_counter()
+    if args.backend == "lcm":
+        from psvf.experiment import lcm_backend
+        lcm_backend.run_session(cfg, str(out), resume=args.resume, progress=not args.quiet)
+    else:
+        from psvf.experiment.runner import run_session
+        run_session(cfg, str(out), plant=args.plant, resume=args.resume, workers=args.workers,
+                    progress=not args.quiet)
+    dt = time.perf_counter() - t0
+    from psvf.experiment.session import Session
+    sess = Session(out)
+    rows = sess.all_rows()
+    print(f"session {out}: {len(rows)} trials, success {sum(r['success'] for r in rows) / max(1, len(rows)):.0%}, "
+          f"{dt:.1f} s")
+    if args.report:
+        from psvf.experiment.report import write_report
+        print(f"report: {write_report(out)}")
+    return 0
+
+
+def _score(args) -> int:
+    import numpy as np
+    from psvf import scoring, stats
+    from psvf.experiment.session import Session
+    sess = Session(args.dir)
+    if not sess.exists():
+        raise SystemExit(f"{args.dir}: no session (manifest.json missing)")
+    rows = sess.all_rows()
+    from tqdm import tqdm
+    for r in tqdm(rows, desc="scoring", unit="trial"):
+        smp = sess.load_samples(int(r["subject"]), int(r["trial"]))
+        start = np.array([r["start_x"], r["start_y"], r["start_z"]])
+        target = np.array([r["target_x"], r["target_y"], r["target_z"]])
+        qs = np.array([r["start_qx"], r["start_qy"], r["start_qz"], r["start_qw"]])
+        qt = np.array([r["target_qx"], r["target_qy"], r["target_qz"], r["target_qw"]])
+        r["trans_dev"] = scoring.translational_deviation(smp["position"], start, target)
+        r["rot_dev"] = scoring.rotational_deviation(smp["quat"], qs, qt)
+    sess.write_trials(rows)
+    summ = stats.summary(rows, sess.manifest()["config"]["stats"])
+    print(f"{len(rows)} trials rescored into {sess.path / 'trials.csv'}")
+    print(f"{'level':8s} {'success':>8s} {'trans [cm]':>11s} {'rot [deg]':>10s}")
+    for lv in summ["levels"]:
+        print(f"{lv:8s} {summ['success'][lv]:8.0%} {summ['trans_dev']['mean'][lv] * 100:11.2f} "
+              f"{np.degrees(summ['rot_dev']['mean'][lv]):10.2f}")
+    print(f"significant improvement over none (p < {summ['alpha']}, {summ['test']}):")
+    for m in ("trans_dev", "rot_dev"):
+        print(f"  {m}: " + ", ".join(f"{lv} {summ[m]['significant'][lv]}/{summ[m]['tested'][lv]}"
+                                    for lv in reversed(summ["levels"][1:])))
+    return 0
+
+
+def _report(args) -> int:
+    from psvf.experiment.report import write_report
+    from psvf.experiment.session import Session
+    if not Session(args.dir).exists():
+        raise SystemExit(f"{args.dir}: no session (manifest.json missing)")
+    print(write_report(args.dir))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(0)

@@ -52,18 +52,16 @@ def run_trial(pipeline, spec: protocol.TrialSpec, policy: Callable[[np.ndarray, 
               on_step: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
     """Runs one trial; ``policy(position, quat) -> u (6,)`` is called every input period.
 
-    Returns the samples, one row per input period plus the start: ``time`` (T,),
-    ``input`` (T, 6) raw input applied after that sample, ``phi`` (T, 6), ``v`` (T, 6),
-    ``position`` (T, 3), ``quat`` (T, 4), ``joint_position`` (T, n), ``joint_velocity`` (T, n),
-    and scalars ``state`` (1 success, 2 timeout), ``success_time``."""
+    Returns the samples, one row per input period (the state at its start) plus the final
+    state: ``time`` (T,), ``position`` (T, 3), ``quat`` (T, 4), ``joint_position`` (T, n),
+    ``joint_velocity`` (T, n); and for the period that starts there: the raw ``input`` (T, 6),
+    the mapped command ``phi`` (T, 6) and the filtered twist ``v`` (T, 6) (zero in the final
+    row); scalars ``state`` (1 success, 2 timeout) and ``success_time`` [s]."""
     _begin(pipeline, spec)
     rec = {k: [] for k in ("time", "input", "phi", "v", "position", "quat", "joint_position", "joint_velocity")}
 
-    def sample(u):
+    def sample_state():
         rec["time"].append(pipeline.time)
-        rec["input"].append(u)
-        rec["phi"].append(pipeline.phi)
-        rec["v"].append(pipeline.v)
         rec["position"].append(pipeline.position)
         rec["quat"].append(pipeline.quat)
         rec["joint_position"].append(pipeline.joint_positions)
@@ -72,13 +70,18 @@ def run_trial(pipeline, spec: protocol.TrialSpec, policy: Callable[[np.ndarray, 
     state = pipeline.state
     k = 0
     while state == 0:
-        u = np.asarray(policy(pipeline.position, pipeline.quat), dtype=float)
-        sample(u)
-        state = pipeline.step(u)
-        k += 1
+        sample_state()
+        u = np.asarray(policy(rec["position"][-1], rec["quat"][-1]), dtype=float)
         if on_step is not None:
             on_step(k)
-    sample(np.zeros(6))
+        state = pipeline.step(u)
+        rec["input"].append(u)
+        rec["phi"].append(pipeline.phi)
+        rec["v"].append(pipeline.v)
+        k += 1
+    sample_state()
+    for key in ("input", "phi", "v"):
+        rec[key].append(np.zeros(6))
     out = {k: np.asarray(v) for k, v in rec.items()}
     out["state"] = np.asarray(state)
     out["success_time"] = np.asarray(pipeline.success_time)
@@ -87,15 +90,16 @@ def run_trial(pipeline, spec: protocol.TrialSpec, policy: Callable[[np.ndarray, 
 
 def replay_inputs(pipeline, spec: protocol.TrialSpec, inputs: np.ndarray, c_tau: float) -> dict[str, np.ndarray]:
     """Replays a recorded input sequence (K, 6) open loop at another c_τ (paper Fig. 7).
-    The whole input is replayed (the trial does not stop on success)."""
-    spec2 = protocol.TrialSpec(spec.subject, spec.trial, float(c_tau), 1e9, spec.combination,
-                               spec.boundary_points, spec.boundary_quats, 0.0, 0.0)
-    seq = iter(np.asarray(inputs, float))
-    n = len(inputs)
-    res = run_trial(pipeline, spec2, lambda p, q: next(seq)) if n else None
-    if res is None:
-        raise ValueError("inputs must hold at least one row")
-    return res
+    The whole input is replayed: the trial lasts K input periods and does not stop on success."""
+    inputs = np.asarray(inputs, float)
+    if inputs.ndim != 2 or inputs.shape[1] != 6 or len(inputs) == 0:
+        raise ValueError(f"inputs must have shape (K, 6) with K >= 1, got {inputs.shape}")
+    period = pipeline.ticks_per_input * pipeline.control_period
+    spec2 = protocol.TrialSpec(spec.subject, spec.trial, float(c_tau), len(inputs) * period, spec.combination,
+                               spec.boundary_points, spec.boundary_quats, -1.0, -1.0)
+    seq = iter(inputs)
+    zero = np.zeros(6)
+    return run_trial(pipeline, spec2, lambda p, q: next(seq, zero))
 
 
 def trial_row(spec: protocol.TrialSpec, samples: Mapping[str, np.ndarray], mode: str) -> dict:
