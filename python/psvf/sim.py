@@ -150,13 +150,16 @@ def available_plants() -> list[str]:
     return list(_core.TeleopPipeline.plants())
 
 
-def make_pipeline(cfg: Mapping, plant: str = "wam", impl: str = "cpp"):
+def make_pipeline(cfg: Mapping, plant: str = "wam", impl: str = "auto"):
     """The in-process pipeline for the experiment config ``cfg``.
 
     \\param plant  "wam" (the simulated WAM through the Cartesian velocity controller) or
                    "kinematic" (a kinematic palm)
-    \\param impl   "cpp" (psvf._core.TeleopPipeline) or "python" (KinematicPipeline, kinematic only)
+    \\param impl   "cpp" (psvf._core.TeleopPipeline), "python" (KinematicPipeline, kinematic
+                   only) or "auto" (cpp when built, else python)
     """
+    if impl == "auto":
+        impl = "cpp" if plant in available_plants() else "python"
     from psvf.experiment.protocol import input_map
     m = input_map(cfg)
     t = cfg["timing"]

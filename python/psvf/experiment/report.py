@@ -86,7 +86,7 @@ def pick_replay_trial(rows: Sequence[Mapping]) -> Mapping:
 
 
 def replay_trial(session: Session, cfg: Mapping, subject: int, trial: int, c_taus=(1.0, 0.5, 0.0),
-                 plant: str | None = None, impl: str = "cpp") -> dict:
+                 plant: str | None = None, impl: str = "auto") -> dict:
     """Replays the recorded input of (subject, trial) at each c_τ; returns {c_τ: samples}."""
     from psvf.experiment.runner import default_plant, replay_inputs
     from psvf.sim import make_pipeline
@@ -143,7 +143,7 @@ def _fmt_lv(x, scale, unit):
     return "–" if not np.isfinite(x) else f"{x * scale:.2f} {unit}"
 
 
-def write_report(out: str | Path, plant: str | None = None, impl: str = "cpp") -> Path:
+def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") -> Path:
     """Writes figures/ and report.md into the session directory; returns the report path."""
     session = Session(out)
     m = session.manifest()

@@ -149,7 +149,7 @@ def make_policy(cfg: Mapping, params: SubjectParams, spec: protocol.TrialSpec, m
 
 
 def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
-                interrupt_at: tuple[int, int] | None = None, impl: str = "cpp") -> int:
+                interrupt_at: tuple[int, int] | None = None, impl: str = "auto") -> int:
     """Runs the remaining trials of ``subject`` into the session ``out``; returns the number run.
 
     \\param progress      optional queue: receives (subject, trial, success) per committed trial
@@ -200,7 +200,7 @@ def _worker(args) -> int:
 
 
 def run_session(cfg: Mapping, out: str, plant: str | None = None, resume: bool = False,
-                workers: int | None = None, progress: bool = True, impl: str = "cpp",
+                workers: int | None = None, progress: bool = True, impl: str = "auto",
                 interrupt_at: tuple[int, int, int] | None = None) -> Session:
     """Runs (or resumes) a whole in-process session into ``out``.
 
