@@ -1,3 +1,4 @@
 # The core (fixture laws, generators, rotations) and the robot layer (KDL models and control).
 include(core.cmake)
 include(robot.cmake)
+include(sim.cmake)

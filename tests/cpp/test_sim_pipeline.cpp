@@ -36,7 +36,7 @@ Eigen::Matrix4Xd quats_at_angle(double angle, int n) {
   return q;
 }
 
-struct Fixture : ::testing::Test {
+struct KinematicTrial : ::testing::Test {
   Eigen::Matrix<double, 6, 6> m = Eigen::Matrix<double, 6, 6>::Identity();
   TeleopPipeline pipe{std::make_unique<KinematicPalm>(0.04), m, 0.03, 500};
   Eigen::Matrix3Xd pts = sphere_points(0.12, 16);
@@ -69,7 +69,7 @@ TEST(KinematicPalm, LagFollowsTheFirstOrderResponse) {
   EXPECT_NEAR(palm.joint_velocities()[0], 1.0 - std::exp(-0.1 / 0.04), 1e-12);
 }
 
-TEST_F(Fixture, SucceedsOnEnteringTheRegion) {
+TEST_F(KinematicTrial, SucceedsOnEnteringTheRegion) {
   ASSERT_TRUE(begin(Eigen::Vector3d(-0.3, 0, 0), Eigen::Quaterniond::Identity(), 1.0, 6.0));
   EXPECT_EQ(pipe.state(), TrialState::kRunning);
   Vec6 u = Vec6::Zero();
@@ -88,7 +88,7 @@ TEST_F(Fixture, SucceedsOnEnteringTheRegion) {
   EXPECT_EQ(pipe.step(u), TrialState::kSuccess);  // finished trials do not move
 }
 
-TEST_F(Fixture, TimesOutAtTheTimeoutTick) {
+TEST_F(KinematicTrial, TimesOutAtTheTimeoutTick) {
   ASSERT_TRUE(begin(Eigen::Vector3d(-0.3, 0, 0), Eigen::Quaterniond::Identity(), 1.0, 5.37));
   TrialState s = TrialState::kRunning;
   while (s == TrialState::kRunning) s = pipe.step(Vec6::Zero());
@@ -97,7 +97,7 @@ TEST_F(Fixture, TimesOutAtTheTimeoutTick) {
   EXPECT_TRUE(std::isnan(pipe.success_time()));
 }
 
-TEST_F(Fixture, NeedsTheOrientationTooAndRebuildsDeltaStar) {
+TEST_F(KinematicTrial, NeedsTheOrientationTooAndRebuildsDeltaStar) {
   Eigen::Quaterniond q0(Eigen::AngleAxisd(70 * kPi / 180, Eigen::Vector3d::UnitZ()));
   ASSERT_TRUE(begin(Eigen::Vector3d(0.05, 0, 0), q0, 1.0, 6.0));
   EXPECT_EQ(pipe.state(), TrialState::kRunning);  // inside 12 cm but 70° off
@@ -115,7 +115,7 @@ TEST_F(Fixture, NeedsTheOrientationTooAndRebuildsDeltaStar) {
   EXPECT_NEAR(0.5 * (t - 0.04 * (1 - std::exp(-t / 0.04))), 30 * kPi / 180, 0.5 * 0.004);
 }
 
-TEST_F(Fixture, AttenuatesInputAwayFromTheTargetByCTau) {
+TEST_F(KinematicTrial, AttenuatesInputAwayFromTheTargetByCTau) {
   Vec6 u = Vec6::Zero();
   u[0] = -0.1;  // away from every boundary point
   for (double c : {0.0, 0.5, 1.0}) {

@@ -164,3 +164,23 @@ def test_fixture_attenuates_off_target_input(impl):
         smp = runner.run_trial(pipe, _spec(cfg, [-0.30, 0, 0], [0, 0, 0, 1.0], c_tau=c, timeout=0.3), lambda p, q: u)
         d = np.linalg.norm(smp["position"][-1] - smp["position"][0])
         assert (d > 0.01) == moved, (c, d)
+
+
+def test_compiled_pipeline_matches_the_python_reference():
+    """The C++ per-tick loop and the independent Python reference give the same trial."""
+    from psvf.sim import available_plants
+    assert "kinematic" in available_plants(), "psvf_sim is not built"
+    cfg = config.load_config()
+    from psvf.subjects import make_subjects
+    params = make_subjects(9, cfg["session"]["seed"])[4]
+    m = protocol.input_map(cfg)
+    for trial, c in ((3, 0.3), (40, 0.8)):
+        spec = protocol.make_trial(cfg, 5, trial, c)
+        res = {}
+        for impl in ("cpp", "python"):
+            res[impl] = runner.run_trial(make_pipeline(cfg, "kinematic", impl), spec,
+                                         runner.make_policy(cfg, params, spec, m))
+        assert len(res["cpp"]["time"]) == len(res["python"]["time"])
+        for k in ("position", "quat", "phi", "v", "input"):
+            np.testing.assert_allclose(res["cpp"][k], res["python"][k], atol=1e-7, err_msg=k)
+        assert int(res["cpp"]["state"]) == int(res["python"]["state"])
