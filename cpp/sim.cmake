@@ -2,6 +2,7 @@
 add_library(psvf_sim STATIC
   src/palm_plant.cpp
   src/plants.cpp
+  src/wam_palm.cpp
   src/teleop_pipeline.cpp
 )
 add_library(psvf::sim ALIAS psvf_sim)
