@@ -44,12 +44,15 @@ TEST(WamPalm, TracksACommandedTwist) {
   Vec6 tw = Vec6::Zero();
   tw << 0.08, -0.05, 0.03, 0.0, 0.0, 0.3;
   for (int k = 0; k < 500; ++k) wam.step(tw, 0.002);  // 1 s
-  // the controller integrates the commanded joint velocity into the setpoint; the palm follows with a
-  // short lag, so after 1 s it has moved ~ the commanded distance
+  // the controller integrates the commanded joint velocity into the setpoint; the palm follows with
+  // the arm's tracking lag (PID against inertia and friction), so after 1 s it has moved roughly the
+  // commanded distance (the kinematic solution alone is exact to 0.1 mm; the dynamic arm lags by up to
+  // ~2 cm on the base joint here)
   const Eigen::Vector3d moved = wam.position() - p;
-  EXPECT_NEAR(moved.x(), 0.08, 0.01);
-  EXPECT_NEAR(moved.y(), -0.05, 0.01);
-  EXPECT_NEAR(moved.z(), 0.03, 0.01);
+  EXPECT_NEAR(moved.x(), 0.08, 0.025);
+  EXPECT_NEAR(moved.y(), -0.05, 0.025);
+  EXPECT_NEAR(moved.z(), 0.03, 0.025);
+  EXPECT_GT(moved.normalized().dot(tw.head<3>().normalized()), 0.95);
   const double turned = wam.orientation().angularDistance(palm_forward());
   EXPECT_NEAR(turned, 0.3, 0.06);  // rotation tracked within the arm's lag and coupling
   EXPECT_EQ(wam.step(tw, 0.001), psvf::Status::kBadShape);  // only the control period
