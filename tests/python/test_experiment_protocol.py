@@ -119,3 +119,14 @@ def test_config_validation_names_the_key():
         config.load_config(overrides={"session.mode": "joystick"})
     with pytest.raises(ValueError, match="unknown key"):
         config.load_config(overrides={"session.nope": 1})
+
+
+def test_the_denso_places_every_cylinder(cfg):
+    placer = protocol.CylinderPlacer(cfg)
+    for c in protocol.combinations(cfg):
+        q = placer.joints(c)
+        T = placer.cylinder_pose(q)
+        np.testing.assert_allclose(T[:3, 3], c.cylinder_position, atol=1e-5)
+        ang = (Rotation.from_matrix(T[:3, :3]) * Rotation.from_quat(c.cylinder_quat).inv()).magnitude()
+        assert ang < 1e-5
+        assert np.all(q >= placer.model.q_min) and np.all(q <= placer.model.q_max)

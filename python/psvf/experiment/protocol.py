@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 __all__ = [
     "Combination", "TrialSpec", "combinations", "trial_order", "make_trial",
     "linear_c_tau", "AdaptiveCTau", "in_target_region", "input_map", "trial_rng",
-    "sphere_surface_points", "orientations_at_angle",
+    "sphere_surface_points", "orientations_at_angle", "CylinderPlacer",
 ]
 
 
@@ -120,7 +120,7 @@ class Combination:
     target_position: np.ndarray     # (3,) palm pose directly in front of the cylinder [m]
     target_quat: np.ndarray         # (4,) xyzw
     cylinder_position: np.ndarray   # (3,) cylinder centre, placed by the DENSO [m]
-    cylinder_quat: np.ndarray       # (4,) xyzw, cylinder axis = local z
+    cylinder_quat: np.ndarray       # (4,) xyzw, the cylinder frame (the DENSO's target tip frame)
 
 
 def combinations(cfg: Mapping) -> list[Combination]:
@@ -135,11 +135,42 @@ def combinations(cfg: Mapping) -> list[Combination]:
             tp = home_p + np.asarray(dp, dtype=float)
             normal = tr.apply([0.0, 0.0, 1.0])                            # palm normal (tool z)
             cyl_p = tp + tg["standoff"] * normal
-            # the cylinder axis along the palm's y (the direction the fingers close around)
-            cyl_r = tr * Rotation.from_rotvec([np.pi / 2, 0.0, 0.0])
+            cyl_r = tr * Rotation.from_rotvec(np.deg2rad(ws["cylinder_grip_rotvec_deg"]))
             out.append(Combination(len(out), i, j, home_p.copy(), home_r.as_quat(), tp, tr.as_quat(),
                                    cyl_p, cyl_r.as_quat()))
     return out
+
+
+class CylinderPlacer:
+    """The DENSO target positioner placing the cylinder for each combination (inverse kinematics of
+    its ``target`` frame, from a fixed seed so the joints depend only on the pose; cached)."""
+
+    def __init__(self, cfg: Mapping):
+        from psvf import robots
+        ws = cfg["workspace"]
+        self._robots = robots
+        self.model = robots.load("denso")
+        self.base = robots.pose_from_pq(np.asarray(ws["denso_base_position"], float),
+                                        Rotation.from_rotvec(np.deg2rad(ws["denso_base_rotvec_deg"])).as_quat())
+        self._base_inv = np.linalg.inv(self.base)
+        self._cache: dict[int, np.ndarray] = {}
+
+    def joints(self, combo: Combination) -> np.ndarray:
+        """DENSO joints (6,) [rad] holding the cylinder at ``combo``'s pose; ValueError if unreachable."""
+        if combo.index not in self._cache:
+            r = self._robots
+            pos = r.DensoPositioner(self.model, r.DENSO_READY)
+            goal = self._base_inv @ r.pose_from_pq(combo.cylinder_position, combo.cylinder_quat)
+            q = pos.solve_ik(goal, r.DENSO_READY)
+            if q is None:
+                raise ValueError(f"combination {combo.index}: the DENSO cannot place the cylinder at "
+                                 f"{combo.cylinder_position.round(3).tolist()}")
+            self._cache[combo.index] = np.asarray(q, float)
+        return self._cache[combo.index]
+
+    def cylinder_pose(self, q) -> np.ndarray:
+        """(4, 4) pose of the cylinder in the WAM base frame for DENSO joints q (6,)."""
+        return self.base @ self.model.fk(np.asarray(q, float))
 
 
 def trial_rng(seed: int, subject: int, trial: int, stream: int = 0) -> np.random.Generator:

@@ -163,6 +163,7 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
     combos = protocol.combinations(cfg)
     m = protocol.input_map(cfg)
     pipeline = make_pipeline(cfg, plant, impl)
+    denso = protocol.CylinderPlacer(cfg)
     ran = 0
     for trial in range(1, n + 1):
         if trial in done:
@@ -175,7 +176,9 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
             def hook(k, _at=interrupt_at[1]):
                 if k >= _at:
                     raise Interrupt(f"injected interruption at trial {trial}, step {k}")
-        samples = run_trial(pipeline, spec, policy, hook)
+        denso_q = denso.joints(spec.combination)      # the DENSO places the cylinder ...
+        samples = run_trial(pipeline, spec, policy, hook)   # ... and the WAM moves its palm to the start
+        samples["denso_joint_position"] = denso_q
         row = trial_row(spec, samples, cfg["session"]["mode"])
         session.commit_trial(rows, row, samples)
         rows.append(row)
