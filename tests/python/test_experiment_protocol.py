@@ -109,6 +109,8 @@ def test_input_map_corner_directions(cfg):
     lin = m[:3, :3] / cfg["input"]["max_linear_speed"]
     np.testing.assert_allclose(lin.T @ lin, np.eye(3), atol=1e-12)        # orthonormal
     np.testing.assert_allclose(lin[:, 0], np.ones(3) / np.sqrt(3))         # first input DoF: the (1,1,1) corner
+    np.testing.assert_allclose(lin[:, 1], np.array([1, -1, 0]) / np.sqrt(2))
+    np.testing.assert_allclose(lin[:, 2], np.array([1, 1, -2]) / np.sqrt(6))
     assert np.all(m[:3, 3:] == 0) and np.all(m[3:, :3] == 0)
 
 

@@ -184,3 +184,17 @@ def test_compiled_pipeline_matches_the_python_reference():
         for k in ("position", "quat", "phi", "v", "input"):
             np.testing.assert_allclose(res["cpp"][k], res["python"][k], atol=1e-7, err_msg=k)
         assert int(res["cpp"]["state"]) == int(res["python"]["state"])
+
+
+def test_wam_session_is_deterministic(tmp_path):
+    """The default in-process backend drives the simulated WAM; a seed fixes its results."""
+    from psvf.sim import available_plants
+    assert "wam" in available_plants()
+    assert runner.default_plant() == "wam"
+    cfg = small_cfg(**{"session.subjects": 1, "session.trials_per_subject": 2})
+    a = runner.run_session(cfg, tmp_path / "a", workers=1, progress=False)
+    b = runner.run_session(cfg, tmp_path / "b", workers=1, progress=False)
+    assert a.manifest()["plant"] == "wam"
+    assert _csv(a.path) == _csv(b.path)
+    smp = a.load_samples(1, 1)
+    assert smp["joint_position"].shape[1] == 7 and smp["denso_joint_position"].shape == (6,)

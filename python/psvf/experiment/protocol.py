@@ -98,9 +98,10 @@ def input_map(cfg: Mapping) -> np.ndarray:
     roll), scaled by the maximum linear / angular speed."""
     inp = cfg["input"]
     c = _unit(inp["corner_axis"])
-    # second axis: orthogonal to c, in the plane of c and z (a "left-right" corner), third completes
+    # an orthonormal corner basis with c first; for c = (1,1,1)/√3 it is (1,1,1)/√3, (1,−1,0)/√2,
+    # (1,1,−2)/√6 — the runtime's Sixaxis corner basis (psvf::hal::CornerMapping::corner_basis)
     ref = np.array([0.0, 0.0, 1.0]) if abs(c[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    b = _unit(np.cross(ref, c))
+    b = _unit(np.cross(c, ref))
     a = np.cross(c, b)
     frame = np.column_stack([c, b, a])
     m = np.zeros((6, 6))
