@@ -107,6 +107,23 @@ def make_subjects(n: int = 9, seed: int = 2013) -> list[SubjectParams]:
     return out
 
 
+def _rotvec_between(q_target: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """log(q_target ⊗ q⁻¹) (3,) [rad], quaternions xyzw (a few numpy ops; scipy's Rotation is
+    the reference in the tests)."""
+    x1, y1, z1, w1 = q_target
+    x2, y2, z2, w2 = -q[0], -q[1], -q[2], q[3]
+    w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    v = np.array([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                  w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                  w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+    if w < 0.0:
+        w, v = -w, -v
+    s = float(np.sqrt(v @ v))
+    if s < 1e-12:
+        return 2.0 * v
+    return (2.0 * np.arctan2(s, w) / s) * v
+
+
 def _sat(v: np.ndarray, limit: float) -> np.ndarray:
     n = float(np.linalg.norm(v))
     return v if n <= limit else v * (limit / n)
@@ -131,7 +148,7 @@ class Operator:
         m_belief = input_map @ (np.eye(6) + params.mapping_error(trial) * params.confusion())
         self.inverse = np.linalg.inv(m_belief)
         self.target_p = np.asarray(target_position, dtype=float)
-        self.target_r = Rotation.from_quat(target_quat)
+        self.target_q = Rotation.from_quat(target_quat).as_quat()   # normalised, xyzw
         self.sigma = params.noise(trial)
         self.a = float(np.exp(-self.dt / params.noise_time))
         self.b = float(np.sqrt(1.0 - self.a**2))
@@ -148,7 +165,7 @@ class Operator:
             self.history.pop(0)
         g = 1.0 + self.p.overshoot
         v = _sat(self.p.gain_t * g * (self.target_p - p), self.p.speed_t)
-        w = _sat(self.p.gain_r * g * (self.target_r * Rotation.from_quat(q).inv()).as_rotvec(), self.p.speed_r)
+        w = _sat(self.p.gain_r * g * _rotvec_between(self.target_q, q / np.linalg.norm(q)), self.p.speed_r)
         u = self.inverse @ np.concatenate([v, w])
         self.n = self.a * self.n + self.b * self.rng.standard_normal(6)
         return np.clip(u + self.sigma * self.n, -1.0, 1.0)

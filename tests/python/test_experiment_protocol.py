@@ -132,3 +132,13 @@ def test_the_denso_places_every_cylinder(cfg):
         ang = (Rotation.from_matrix(T[:3, :3]) * Rotation.from_quat(c.cylinder_quat).inv()).magnitude()
         assert ang < 1e-5
         assert np.all(q >= placer.model.q_min) and np.all(q <= placer.model.q_max)
+
+
+def test_operator_rotation_error_matches_scipy():
+    from psvf.subjects import _rotvec_between
+    rng = np.random.default_rng(3)
+    for a, b in Rotation.random(50, random_state=rng).as_quat().reshape(25, 2, 4):
+        ref = (Rotation.from_quat(a) * Rotation.from_quat(b).inv()).as_rotvec()
+        np.testing.assert_allclose(_rotvec_between(a, b), ref, atol=1e-12)
+        np.testing.assert_allclose(_rotvec_between(a, -b), ref, atol=1e-12)
+    np.testing.assert_allclose(_rotvec_between(a, a), 0.0, atol=1e-12)

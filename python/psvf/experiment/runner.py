@@ -155,7 +155,7 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
     \\param progress      optional queue: receives (subject, trial, success) per committed trial
     \\param interrupt_at  (trial, step): raise Interrupt at that input step of that trial (tests)
     """
-    session = Session(out)
+    session = Session(out, durable=False)
     rows = session.rows(subject)
     done = {r["trial"] for r in rows}
     n = cfg["session"]["trials_per_subject"]

@@ -41,19 +41,22 @@ _INT = {"subject", "trial", "combination", "linear_target", "rotational_target",
 _STR = {"mode"}
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Writes ``data`` to ``path`` via a temporary file and os.replace."""
+def atomic_write_bytes(path: Path, data: bytes, durable: bool = True) -> None:
+    """Writes ``data`` to ``path`` via a temporary file in the same directory and os.replace
+    (atomic: a reader, or a process killed at any point, sees the old or the new file, never a
+    mix). ``durable`` also fsyncs the data before the rename (survives a power loss)."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     with open(tmp, "wb") as f:
         f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
+        if durable:
+            f.flush()
+            os.fsync(f.fileno())
     os.replace(tmp, path)
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode())
+def atomic_write_text(path: Path, text: str, durable: bool = True) -> None:
+    atomic_write_bytes(path, text.encode(), durable)
 
 
 def _rows_to_csv(rows: Iterable[Mapping]) -> str:
@@ -105,8 +108,12 @@ def _now() -> str:
 class Session:
     """A session directory (see the module doc)."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, durable: bool = True):
+        """\\param durable  fsync every file before its rename (on for sessions with people or
+        real hardware; the in-process backend turns it off — a killed process still leaves
+        only whole files, only a power loss could lose the last trials)."""
         self.path = Path(path)
+        self.durable = durable
 
     # -- manifest
     @property
@@ -175,8 +182,8 @@ class Session:
         sp.parent.mkdir(parents=True, exist_ok=True)
         buf = io.BytesIO()
         np.savez_compressed(buf, **samples)
-        atomic_write_bytes(sp, buf.getvalue())
-        atomic_write_text(self.subject_csv(s), _rows_to_csv([*rows_so_far, row]))
+        atomic_write_bytes(sp, buf.getvalue(), self.durable)
+        atomic_write_text(self.subject_csv(s), _rows_to_csv([*rows_so_far, row]), self.durable)
 
     def all_rows(self) -> list[dict]:
         rows = []
@@ -187,7 +194,7 @@ class Session:
     def merge_trials(self) -> list[dict]:
         """Rebuilds trials.csv from the committed subject files; returns the rows."""
         rows = self.all_rows()
-        atomic_write_text(self.path / "trials.csv", _rows_to_csv(rows))
+        atomic_write_text(self.path / "trials.csv", _rows_to_csv(rows), self.durable)
         return rows
 
     def write_trials(self, rows: list[dict]) -> None:
