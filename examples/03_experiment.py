@@ -27,15 +27,21 @@ def main() -> None:
     ap.add_argument("--img", type=Path, default=ROOT / "docs" / "img")
     a = ap.parse_args()
     cfg = config.load_config(overrides={"session.subjects": a.subjects, "session.trials_per_subject": a.trials})
-    out = a.out or Path(tempfile.mkdtemp(prefix="psvf-experiment-")) / "session"
-    runner.run_session(cfg, out)
-    rep = report.write_report(out)
-    a.img.mkdir(parents=True, exist_ok=True)
-    for src, dst in (("error_vs_ctau_translational.png", "experiment_error_translational.png"),
-                     ("error_vs_ctau_rotational.png", "experiment_error_rotational.png"),
-                     ("replay_trajectories.png", "experiment_replay.png")):
-        shutil.copyfile(out / "figures" / src, a.img / dst)
-    print(f"report: {rep}\nfigures: {a.img}/experiment_*.png")
+    tmp = None if a.out else tempfile.mkdtemp(prefix="psvf-experiment-")
+    out = a.out or Path(tmp) / "session"
+    try:
+        runner.run_session(cfg, out)
+        rep = report.write_report(out)
+        a.img.mkdir(parents=True, exist_ok=True)
+        for src, dst in (("error_vs_ctau_translational.png", "experiment_error_translational.png"),
+                         ("error_vs_ctau_rotational.png", "experiment_error_rotational.png"),
+                         ("replay_trajectories.png", "experiment_replay.png")):
+            shutil.copyfile(out / "figures" / src, a.img / dst)
+        print(rep.read_text())
+        print(f"figures: {a.img}/experiment_*.png")
+    finally:
+        if tmp:
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 if __name__ == "__main__":

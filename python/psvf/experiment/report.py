@@ -73,6 +73,33 @@ def error_vs_ctau(summary: Mapping, metric: str, path: Path) -> Path:
     return path
 
 
+def ctau_over_trials(rows: Sequence[Mapping], path: Path, window: int = 8) -> Path:
+    """c_τ per trial for every subject (the linear schedule, or the adaptive BMI policy) with the
+    running success rate over ``window`` trials."""
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.0, 4.6), sharex=True)
+    for s in sorted({int(r["subject"]) for r in rows}):
+        rs = sorted((r for r in rows if int(r["subject"]) == s), key=lambda r: r["trial"])
+        t = [r["trial"] for r in rs]
+        a1.step(t, [r["c_tau"] for r in rs], where="post", lw=1.2, label=f"subject {s}")
+        succ = np.array([r["success"] for r in rs], float)
+        run = np.array([succ[max(0, i - window + 1):i + 1].mean() for i in range(len(succ))])
+        a2.plot(t, run, lw=1.0)
+    a1.set_ylabel("c_τ")
+    a1.set_ylim(0, 1.05)
+    a1.legend(fontsize=6, ncol=3)
+    a2.axhline(0.4, color="0.5", ls="--", lw=0.8)
+    a2.set_ylabel(f"success (last {window})")
+    a2.set_xlabel("trial")
+    a2.set_ylim(0, 1.05)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def pick_replay_trial(rows: Sequence[Mapping]) -> Mapping:
     """The recorded trial to replay: the first unassisted (c_τ = 1) trial of the lowest subject
     that timed out or took longest (a whole-trial input with room for the fixture to act);
@@ -157,6 +184,7 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
     pick = pick_replay_trial(rows)
     rep = replay_trial(session, cfg, int(pick["subject"]), int(pick["trial"]), plant=plant, impl=impl)
     f7 = replay_figure(rep, figdir / "replay_trajectories.png")
+    fc = ctau_over_trials(rows, figdir / "ctau_over_trials.png")
     levels = summ["levels"]
     L = []
     L.append(f"# Grasping experiment report — {session.path.name}\n")
@@ -219,6 +247,11 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
              f"(recorded at c_τ = {pick['c_tau']:.2f}) replayed open loop at c_τ = 1, 0.5, 0 "
              "(green, yellow, red; cf. paper Fig. 7). Per-replay deviation: "
              + ", ".join(f"c_τ={ct:g}: {_trans(rep, ct) * 100:.1f} cm" for ct in rep["replays"]) + ".\n")
+    L.append(f"![c_tau over trials](figures/{fc.name})\n")
+    L.append("c_τ of every trial (" + ("the adaptive BMI policy: raised while the running success rate allows, "
+             "kept above ~40 %" if cfg["session"]["mode"] == "bmi" else
+             "the linear schedule: 0.2 at trial 1 rising to 1.0 at trial 61") +
+             ") and the running success rate.\n")
     L.append("## Per subject\n")
     L.append("| subject | skill | " + " | ".join(f"{lv} trans [cm] / rot [deg] / success" for lv in levels) + " |")
     L.append("|---|---|" + "---|" * len(levels))
