@@ -1,4 +1,5 @@
 # The core (fixture laws, generators, rotations) and the robot layer (KDL models and control).
 include(core.cmake)
 include(robot.cmake)
+include(grasp.cmake)
 include(sim.cmake)
