@@ -41,6 +41,8 @@ def default_plant() -> str:
 
 def _begin(pipeline, spec: protocol.TrialSpec) -> None:
     c = spec.combination
+    if hasattr(pipeline, "place_cylinder"):      # the distributed system's own DENSO
+        pipeline.place_cylinder(c.cylinder_position, c.cylinder_quat)
     ok = pipeline.begin_trial(c.start_position, c.start_quat, c.target_position, c.target_quat,
                               spec.boundary_points, spec.boundary_quats, spec.c_tau, spec.timeout,
                               spec.region_radius, spec.region_angle)
@@ -149,21 +151,23 @@ def make_policy(cfg: Mapping, params: SubjectParams, spec: protocol.TrialSpec, m
 
 
 def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
-                interrupt_at: tuple[int, int] | None = None, impl: str = "auto") -> int:
+                interrupt_at: tuple[int, int] | None = None, impl: str = "auto", pipeline=None) -> int:
     """Runs the remaining trials of ``subject`` into the session ``out``; returns the number run.
 
     \\param progress      optional queue: receives (subject, trial, success) per committed trial
     \\param interrupt_at  (trial, step): raise Interrupt at that input step of that trial (tests)
+    \\param pipeline      an existing pipeline (the lcm backend's); default: make_pipeline(cfg, plant, impl)
     """
-    session = Session(out, durable=False)
+    session = Session(out, durable=pipeline is not None)
     rows = session.rows(subject)
     done = {r["trial"] for r in rows}
     n = cfg["session"]["trials_per_subject"]
     params = make_subjects(cfg["session"]["subjects"], cfg["session"]["seed"])[subject - 1]
     combos = protocol.combinations(cfg)
     m = protocol.input_map(cfg)
-    pipeline = make_pipeline(cfg, plant, impl)
-    denso = protocol.CylinderPlacer(cfg)
+    external = pipeline is not None
+    pipeline = pipeline if external else make_pipeline(cfg, plant, impl)
+    denso = None if external else protocol.CylinderPlacer(cfg)
     ran = 0
     for trial in range(1, n + 1):
         if trial in done:
@@ -176,9 +180,9 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
             def hook(k, _at=interrupt_at[1]):
                 if k >= _at:
                     raise Interrupt(f"injected interruption at trial {trial}, step {k}")
-        denso_q = denso.joints(spec.combination)      # the DENSO places the cylinder ...
+        denso_q = denso.joints(spec.combination) if denso else None   # the DENSO places the cylinder ...
         samples = run_trial(pipeline, spec, policy, hook)   # ... and the WAM moves its palm to the start
-        samples["denso_joint_position"] = denso_q
+        samples["denso_joint_position"] = denso_q if denso_q is not None else pipeline.denso_joint_positions
         row = trial_row(spec, samples, cfg["session"]["mode"])
         session.commit_trial(rows, row, samples)
         rows.append(row)
