@@ -198,7 +198,7 @@ class LcmPipeline:
         self._tp, self._tq = np.asarray(target_position, float), np.asarray(target_quat, float)
         self._rr, self._ra, self._timeout = float(region_radius), float(region_angle), float(timeout)
         self._state = TIMEOUT  # not running while positioning
-        tid = self.next_trial_id
+        tid = self.trial_id
         if not self.move_to(start_position, start_quat, 900000 + tid):
             return False
         self._set_targets(tid, boundary_points, boundary_quats, c_tau)
@@ -212,7 +212,7 @@ class LcmPipeline:
         self._event(self.t.trial_event_t.START)
         return True
 
-    next_trial_id = 1
+    trial_id = 1   #: set by the runner before begin_trial: subject·1000 + trial
 
     def step(self, u) -> int:
         if self._state != RUNNING:
@@ -312,14 +312,7 @@ def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = T
             raise RuntimeError(f"lcm backend: the runtime did not become healthy ({launcher.dead() or 'timeout'})")
         pipe = LcmPipeline(cfg, url)
         for s in range(1, n_subj + 1):
-            orig = pipe.begin_trial
-
-            def begin(*a, _s=s, **k):
-                pipe.next_trial_id = _s * 1000 + len(session.rows(_s)) + 1
-                return orig(*a, **k)
-            pipe.begin_trial = begin
             run_subject(cfg, out, s, "runtime", _Q(), pipeline=pipe)
-            pipe.begin_trial = orig
     except KeyboardInterrupt:
         session.merge_trials()
         session.mark("interrupted")

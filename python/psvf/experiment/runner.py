@@ -41,8 +41,9 @@ def default_plant() -> str:
 
 def _begin(pipeline, spec: protocol.TrialSpec) -> None:
     c = spec.combination
-    if hasattr(pipeline, "place_cylinder"):      # the distributed system's own DENSO
+    if hasattr(pipeline, "place_cylinder"):      # the distributed system: its own DENSO, trial ids on the bus
         pipeline.place_cylinder(c.cylinder_position, c.cylinder_quat)
+        pipeline.trial_id = spec.subject * 1000 + spec.trial
     ok = pipeline.begin_trial(c.start_position, c.start_quat, c.target_position, c.target_quat,
                               spec.boundary_points, spec.boundary_quats, spec.c_tau, spec.timeout,
                               spec.region_radius, spec.region_angle)
