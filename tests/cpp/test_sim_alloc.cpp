@@ -1,0 +1,159 @@
+// Proves that the per-tick call of the experiment pipeline (TeleopPipeline::step, with the kinematic
+// palm and with the simulated WAM) never touches the heap. This test binary replaces the
+// global operator new/delete with counting versions and also interposes the C allocator (malloc,
+// calloc, realloc, posix_memalign, aligned_alloc, memalign), because Eigen allocates with malloc,
+// not with operator new. Both counters are checked around each call.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <new>
+#include <random>
+#include <memory>
+
+#include "psvf/palm_plant.hpp"
+#include "psvf/teleop_pipeline.hpp"
+#include "psvf/wam_palm.hpp"
+
+
+// glibc's own entry points, used by the counting allocators below.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+}
+
+namespace {
+std::atomic<long> g_allocations{0};   // operator new
+std::atomic<long> g_mallocs{0};       // C allocator
+std::atomic<bool> g_counting{false};
+
+void* counted_alloc(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* counted_aligned(std::size_t size, std::align_val_t al) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  const auto a = static_cast<std::size_t>(al);
+  if (void* p = __libc_memalign(a, size == 0 ? a : size)) return p;
+  throw std::bad_alloc();
+}
+
+/// Counts heap allocations made while it is alive.
+class AllocationCounter {
+ public:
+  AllocationCounter() {
+    g_allocations = 0;
+    g_mallocs = 0;
+    g_counting = true;
+  }
+  ~AllocationCounter() { g_counting = false; }
+  long count() const { return g_allocations.load() + g_mallocs.load(); }
+  long news() const { return g_allocations.load(); }
+  long mallocs() const { return g_mallocs.load(); }
+};
+
+inline void count_malloc() {
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" {
+
+void* malloc(std::size_t size) {
+  count_malloc();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count_malloc();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  count_malloc();
+  return __libc_realloc(p, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  count_malloc();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  count_malloc();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  count_malloc();
+  void* p = __libc_memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}  // extern "C"
+
+void* operator new(std::size_t size) { return counted_alloc(size); }
+void* operator new[](std::size_t size) { return counted_alloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try { return counted_alloc(size); } catch (...) { return nullptr; }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try { return counted_alloc(size); } catch (...) { return nullptr; }
+}
+void* operator new(std::size_t size, std::align_val_t al) { return counted_aligned(size, al); }
+void* operator new[](std::size_t size, std::align_val_t al) { return counted_aligned(size, al); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+
+namespace {
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+TEST(SimAlloc, CounterSeesAllocations) {
+  long n = 0;
+  {
+    AllocationCounter c;
+    Eigen::VectorXd v = Eigen::VectorXd::Constant(64, 1.0);
+    auto w = std::make_unique<std::vector<double>>(64, 2.0);
+    n = c.count() + static_cast<long>(v.size() + w->size()) * 0;
+  }
+  EXPECT_GE(n, 2);
+}
+
+void expect_step_never_allocates(std::unique_ptr<psvf::sim::PalmPlant> plant) {
+  const Eigen::Matrix<double, 6, 6> m = 0.2 * Eigen::Matrix<double, 6, 6>::Identity();
+  psvf::sim::TeleopPipeline pipe(std::move(plant), m, 0.03, 500);
+  Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, 16) * 0.1;
+  pts.colwise() += Eigen::Vector3d(0.7, 0.0, 0.35);
+  Eigen::Matrix4Xd qs = Eigen::Matrix4Xd::Random(4, 16);
+  const Eigen::Quaterniond q0(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  ASSERT_TRUE(pipe.begin_trial(Eigen::Vector3d(0.45, 0, 0.35), q0, Eigen::Vector3d(0.7, 0, 0.35), q0, pts, qs,
+                               Vec6::Constant(0.3), 6.0, 0.12, 0.7));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> d(-0.5, 0.5);
+  long allocations = 0;
+  int periods = 0;
+  for (int k = 0; k < 60 && pipe.state() == psvf::sim::TrialState::kRunning; ++k) {
+    Vec6 u;
+    for (int i = 0; i < 6; ++i) u[i] = d(rng);
+    AllocationCounter c;
+    pipe.step(u);
+    allocations += c.count();
+    ++periods;
+  }
+  EXPECT_GT(periods, 10);
+  EXPECT_EQ(allocations, 0);
+}
+
+TEST(SimAlloc, KinematicPipelineStepNeverAllocates) {
+  expect_step_never_allocates(std::make_unique<psvf::sim::KinematicPalm>());
+}
+
+TEST(SimAlloc, WamPipelineStepNeverAllocates) { expect_step_never_allocates(std::make_unique<psvf::sim::WamPalm>()); }
+}  // namespace
