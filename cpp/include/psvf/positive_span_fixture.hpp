@@ -51,20 +51,28 @@ class GreedySelector {
   int n() const noexcept { return n_; }
   int capacity() const noexcept { return capacity_; }
 
+  /// For n = 6 a fixed-size implementation is used (on by default); false forces the generic
+  /// one (same results; exists so that the benchmark can compare the two).
+  void set_fixed_size_fast_path(bool on) noexcept { fast_path_ = on; }
+
  private:
+  template <int N>
+  Status run_greedy(const double* phi, const double* delta, Eigen::Index outer_stride, int m) noexcept;
   int n_;
   int capacity_;
   GreedyTolerances tol_;
   Eigen::MatrixXd basis_;       // n × n, orthonormal unit vectors Δ̂ of the picks so far
   Eigen::VectorXd norms0_;      // capacity, squared original column lengths
   Eigen::VectorXd sq_;          // capacity, squared lengths of the deflated columns
-  Eigen::VectorXd dot_;         // capacity, φ'·d' (residual · deflated column)
+  Eigen::VectorXd dot_;         // capacity, φ'·d' (residual · deflated column); −∞ = dropped
+  Eigen::VectorXd coeff_;       // capacity, Δ̂_k·d for the latest pick
+  Eigen::VectorXd key_;         // capacity, sign(p)·p²/s, monotone in the scalar projection
   Eigen::VectorXd residual_;    // n, deflated command φ'
   Eigen::VectorXd unit_;        // n, candidate deflated column
-  std::vector<char> active_;    // capacity, column still selectable
   std::vector<char> verified_;  // capacity, sq_/dot_ recomputed explicitly in this pick
   std::vector<int> picked_;     // n
   int num_picked_ = 0;
+  bool fast_path_ = true;
 };
 
 /// Exact Euclidean projection onto the convex cone of the fixture vectors:
@@ -106,6 +114,8 @@ class ConeProjector {
   int num_passive_ = 0;
   Eigen::VectorXd lambda_;      // capacity
   Eigen::VectorXd colnorm_;     // capacity, column lengths
+  Eigen::VectorXd scale_;       // capacity, 1/‖d_j‖ for selectable columns, 0 otherwise
+  Eigen::VectorXd grad_;        // capacity, δ*ᵀ(φ − δ*λ)
   Eigen::VectorXd z_;           // n (passive least-squares solution)
   Eigen::VectorXd x_;           // n (current passive coefficients)
   Eigen::VectorXd qtb_;         // n
