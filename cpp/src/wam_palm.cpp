@@ -8,6 +8,12 @@
 
 namespace psvf::sim {
 namespace {
+JointPidOptions pid_options(double dt) {
+  JointPidOptions o;
+  o.dt = dt;
+  return o;
+}
+
 WamPalmOptions checked(WamPalmOptions o) {
   if (!(o.control_dt > 0.0)) throw std::invalid_argument("WamPalm: control_dt must be > 0, got " + std::to_string(o.control_dt));
   if (o.substeps < 1) throw std::invalid_argument("WamPalm: substeps must be >= 1, got " + std::to_string(o.substeps));
@@ -23,7 +29,8 @@ WamPalmOptions checked(WamPalmOptions o) {
 WamPalm::WamPalm(const WamPalmOptions& options)
     : opt_(checked(options)),
       model_(opt_.urdf),
-      ctrl_(model_, JointPidGains::from_model(model_, opt_.pid_bandwidth_hz), opt_.control_dt),
+      ctrl_(model_, JointPidGains::from_model(model_, opt_.pid_bandwidth_hz), "", TwistSolverOptions{},
+            pid_options(opt_.control_dt)),
       sim_(model_, opt_.control_dt / opt_.substeps),
       kin_(model_),
       tip_(model_.tip_index()),

@@ -19,7 +19,8 @@ struct WamPalmOptions {
   std::string urdf;                 ///< URDF path; empty: the shipped WAM (robot_urdf_path("wam"))
   double control_dt = 0.002;        ///< controller period [s] (the WAM's 500 Hz loop)
   int substeps = 2;                 ///< ArmSim steps per control tick (dynamics at 1 kHz)
-  double pid_bandwidth_hz = 8.0;    ///< joint PID bandwidth (JointPidGains::from_model)
+  double pid_bandwidth_hz = 5.0;    ///< joint PID bandwidth (JointPidGains::from_model); PID options: the
+                                    ///< robot layer's defaults (gravity compensation, feedforward)
   /// IK seed for move_to() (dim 7) [rad]; empty: a non-singular working pose {0, 0.6, 0, 1.6, 0, 0.9, 0}.
   Eigen::VectorXd ik_seed;
 };
