@@ -27,7 +27,8 @@ Ornstein–Uhlenbeck process), clipped to [−1, 1].
 
 Nine subjects (``make_subjects``) span skills from good to poor: a skill value s ∈ [0, 1]
 per subject (evenly spaced, shuffled by the seed) sets the parameter means, and each
-parameter is jittered by ±10 % from the seed. ``SubjectParams`` documents each parameter.
+parameter is jittered by ±10 % from the seed; the learned noise and mapping error are fractions
+(at most 0.97) of the first-trial values, so every subject improves. ``SubjectParams`` documents each parameter.
 """
 from __future__ import annotations
 
@@ -87,6 +88,8 @@ def make_subjects(n: int = 9, seed: int = 2013) -> list[SubjectParams]:
     for i, s in enumerate(skills):
         j = lambda: float(rng.uniform(0.9, 1.1))  # noqa: E731  (±10 % jitter)
         lerp = lambda good, poor: good * s + poor * (1.0 - s)  # noqa: E731
+        noise0 = lerp(0.45, 0.8) * j()
+        mapping0 = lerp(1.26, 1.98) * j()
         out.append(SubjectParams(
             subject=i + 1,
             skill=float(s),
@@ -96,10 +99,10 @@ def make_subjects(n: int = 9, seed: int = 2013) -> list[SubjectParams]:
             speed_t=lerp(0.14, 0.11) * j(),
             speed_r=lerp(0.55, 0.42) * j(),
             overshoot=lerp(0.15, 0.8) * j(),
-            noise_initial=lerp(0.45, 0.8) * j(),
-            noise_final=lerp(0.3, 0.6) * j(),
-            mapping_initial=lerp(1.4, 2.2) * j(),
-            mapping_final=lerp(0.8, 1.5) * j(),
+            noise_initial=noise0,
+            noise_final=noise0 * min(0.97, lerp(0.8, 0.9) * j()),
+            mapping_initial=mapping0,
+            mapping_final=mapping0 * min(0.97, lerp(0.83, 0.95) * j()),
             learning_trials=lerp(15.0, 35.0) * j(),
             noise_time=lerp(0.12, 0.25) * j(),
             confusion_seed=int(rng.integers(2**31)),
