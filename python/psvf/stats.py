@@ -1,8 +1,8 @@
 """Statistics of a session: error by assistance level and per-subject significance.
 
 Trials are binned by c_τ into assistance levels (config ``[stats]``): with the default
-edges, *high* assistance is c_τ ∈ [0.2, 0.467), *medium* [0.467, 0.733), *low*
-[0.733, 1.0) and *none* c_τ = 1 (trials 61–80 of the linear schedule). For each subject
+edges, *high* assistance is c_τ ∈ [0.2, 0.46), *medium* [0.46, 0.73), *low*
+[0.73, 1.0) and *none* c_τ = 1 (trials 1–20, 21–40, 41–60 and 61–80 of the linear schedule). For each subject
 and level, the improvement over no assistance is tested with the one-sided Mann–Whitney U
 test (``scipy.stats.mannwhitneyu(level, none, alternative="less")``: are the trial errors
 with assistance stochastically smaller than without?) on the per-trial deviations; a
@@ -17,7 +17,7 @@ from scipy import stats as sps
 
 __all__ = ["DEFAULT_STATS", "assistance_level", "level_table", "significance", "summary"]
 
-DEFAULT_STATS = {"levels": ["high", "medium", "low"], "edges": [0.2, 0.4667, 0.7333, 0.9999],
+DEFAULT_STATS = {"levels": ["high", "medium", "low"], "edges": [0.2, 0.46, 0.73, 0.9999],
                  "none_from": 0.9999, "alpha": 0.05, "test": "mannwhitneyu"}
 
 METRICS = ("trans_dev", "rot_dev")
