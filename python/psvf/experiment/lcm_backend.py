@@ -43,8 +43,8 @@ def _rotvec(q_target: np.ndarray, q: np.ndarray) -> np.ndarray:
 class LcmPipeline:
     """The pipeline interface (see psvf.sim) over LCM, in real time."""
 
-    def __init__(self, cfg: Mapping, url: str, position_tolerance: float = 0.01,
-                 angle_tolerance: float = np.radians(2.0), positioning_timeout: float = 15.0):
+    def __init__(self, cfg: Mapping, url: str, position_tolerance: float = 0.005,
+                 angle_tolerance: float = np.radians(1.5), positioning_timeout: float = 15.0):
         import lcm
         import psvf_lcm
         self.t = psvf_lcm
@@ -76,6 +76,8 @@ class LcmPipeline:
         self.lc.subscribe("WAM_STATE", self._on_state)
         self.lc.subscribe("DENSO_STATE", self._on_denso)
         self.lc.subscribe("PSVF_TWIST", self._on_twist)
+        self.lc.subscribe("TARGET_POSE", self._on_target_pose)
+        self._cyl = np.full(7, np.nan)
 
     # -- messages
     def _on_palm(self, channel, data):
@@ -95,6 +97,10 @@ class LcmPipeline:
 
     def _on_denso(self, channel, data):
         self._denso = np.array(self.t.joint_state_t.decode(data).position, float)
+
+    def _on_target_pose(self, channel, data):
+        m = self.t.pose_t.decode(data)
+        self._cyl = np.array([*m.position, *m.orientation], float)
 
     def _on_twist(self, channel, data):
         m = self.t.twist_cmd_t.decode(data)
@@ -118,6 +124,8 @@ class LcmPipeline:
         end = time.monotonic() + timeout
         while self._p is None and time.monotonic() < end:
             self.lc.handle_timeout(50)
+        if self._p is None:
+            self.lc.handle_timeout(0)
         return self._p is not None
 
     # -- publishing
@@ -248,6 +256,8 @@ class LcmPipeline:
     joint_positions = property(lambda self: self._joints.copy())
     joint_velocities = property(lambda self: self._joint_vel.copy())
     denso_joint_positions = property(lambda self: self._denso.copy())
+    #: the cylinder pose the DENSO reports (TARGET_POSE: position (3), quaternion xyzw (4))
+    cylinder_pose = property(lambda self: self._cyl.copy())
 
 
 def launch_config(cfg: Mapping, url: str):
@@ -269,6 +279,25 @@ def launch_config(cfg: Mapping, url: str):
                 "--corners", ",".join(repr(float(x)) for x in corners)]},
         },
     }, "<experiment>")
+
+
+def _wait_healthy(launcher, pipe: LcmPipeline) -> None:
+    """Waits until every process reports HEALTHY, publishing a neutral (zero) input meanwhile, as a
+    connected gamepad at rest would (the fixture process is degraded without input)."""
+    import psvf_lcm
+    deadline = time.monotonic() + launcher.config.healthy_timeout
+    names = [p.status for p in launcher.config.processes]
+    t = time.monotonic()
+    while time.monotonic() < deadline:
+        if launcher.dead():
+            raise RuntimeError(f"lcm backend: runtime process died during start-up: {launcher.dead()}")
+        states = {n: launcher.monitor.state(n) for n in names}
+        if all(v == psvf_lcm.status_t.HEALTHY for v in states.values()) and pipe.wait_for_pose(0.0):
+            return
+        pipe._publish_input(np.zeros(6))
+        t += pipe.period
+        pipe._pump_until(t)
+    raise RuntimeError(f"lcm backend: the runtime did not become healthy: {states}")
 
 
 def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = True, url: str | None = None) -> None:
@@ -308,9 +337,8 @@ def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = T
 
     try:
         launcher.start()
-        if not launcher.wait_healthy():
-            raise RuntimeError(f"lcm backend: the runtime did not become healthy ({launcher.dead() or 'timeout'})")
         pipe = LcmPipeline(cfg, url)
+        _wait_healthy(launcher, pipe)
         for s in range(1, n_subj + 1):
             run_subject(cfg, out, s, "runtime", _Q(), pipeline=pipe)
     except KeyboardInterrupt:

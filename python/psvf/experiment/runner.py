@@ -184,6 +184,8 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
         denso_q = denso.joints(spec.combination) if denso else None   # the DENSO places the cylinder ...
         samples = run_trial(pipeline, spec, policy, hook)   # ... and the WAM moves its palm to the start
         samples["denso_joint_position"] = denso_q if denso_q is not None else pipeline.denso_joint_positions
+        if hasattr(pipeline, "cylinder_pose"):
+            samples["cylinder_pose_measured"] = pipeline.cylinder_pose
         row = trial_row(spec, samples, cfg["session"]["mode"])
         session.commit_trial(rows, row, samples)
         rows.append(row)
