@@ -122,7 +122,10 @@ def replay_trial(session: Session, cfg: Mapping, subject: int, trial: int, c_tau
     spec = protocol.make_trial(cfg, subject, trial, r["c_tau"])
     rec = session.load_samples(subject, trial)
     inputs = rec["input"][:-1]  # the last sample carries no input
-    pipe = make_pipeline(cfg, plant or session.manifest().get("plant") or default_plant(), impl)
+    if plant is None:  # the session's own in-process plant; an lcm session is replayed on the default one
+        plant = session.manifest().get("plant")
+        plant = plant if plant in ("wam", "kinematic") else default_plant()
+    pipe = make_pipeline(cfg, plant, impl)
     return {"spec": spec, "recorded": rec,
             "replays": {float(c): replay_inputs(pipe, spec, inputs, c) for c in c_taus}}
 
@@ -244,7 +247,7 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
     L.append("Rotational error by assistance level (cf. paper Fig. 9).\n")
     L.append(f"![replayed trial](figures/{f7.name})\n")
     L.append(f"The whole recorded input of subject {pick['subject']}, trial {pick['trial']} "
-             f"(recorded at c_τ = {pick['c_tau']:.2f}) replayed open loop at c_τ = 1, 0.5, 0 "
+             f"(recorded at c_τ = {pick['c_tau']:.2f}) replayed open loop in-process at c_τ = 1, 0.5, 0 "
              "(green, yellow, red; cf. paper Fig. 7). Per-replay deviation: "
              + ", ".join(f"c_τ={ct:g}: {_trans(rep, ct) * 100:.1f} cm" for ct in rep["replays"]) + ".\n")
     L.append(f"![c_tau over trials](figures/{fc.name})\n")
