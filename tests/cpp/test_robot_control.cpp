@@ -9,6 +9,8 @@
 #include "psvf/cartesian_velocity_controller.hpp"
 #include "psvf/joint_pid.hpp"
 #include "psvf/twist_solver.hpp"
+#include <kdl/chaindynparam.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
 #include "robot_test_util.hpp"
 
 using namespace psvf;
@@ -53,18 +55,23 @@ TEST(WamControl, ReachesCommandedPalmTwistWithin150msAndHoldsIt) {
   twists[1] << 0.1, 0.0, 0.0, 0.0, 0.0, 0.0;         // pure translation, m/s
   twists[2] << 0.0, 0.0, 0.0, 0.0, 0.0, 0.3;         // pure rotation, rad/s
   twists[3] << 0.0, 0.06, -0.05, 0.15, 0.0, 0.0;
-  for (const auto& v : twists) {
-    Loop loop(test::wam_ready());
-    double worst_after = 0.0, worst_steady = 0.0;
-    for (int k = 1; k <= 500; ++k) {  // 1 s at 500 Hz
-      ASSERT_EQ(loop.tick(v), Status::kOk);
-      const double rel = (loop.palm_twist() - v).norm() / v.norm();
-      if (k >= 75) worst_after = std::max(worst_after, rel);      // from 150 ms on
-      if (k >= 150) worst_steady = std::max(worst_steady, rel);   // from 300 ms on: steady state
+  Eigen::VectorXd other(7);
+  other << 0.5, -1.2, 0.3, 2.0, -0.5, 1.0, 0.2;  // a second non-singular pose, arm reaching back
+  for (const Eigen::VectorXd& q0 : {test::wam_ready(), other}) {
+    for (const auto& v : twists) {
+      Loop loop(q0);
+      double worst_after = 0.0, worst_steady = 0.0;
+      for (int k = 1; k <= 500; ++k) {  // 1 s at 500 Hz
+        ASSERT_EQ(loop.tick(v), Status::kOk);
+        const double rel = (loop.palm_twist() - v).norm() / v.norm();
+        if (k >= 75) worst_after = std::max(worst_after, rel);      // from 150 ms on
+        if (k >= 150) worst_steady = std::max(worst_steady, rel);   // from 300 ms on: steady state
+      }
+      EXPECT_LT(worst_after, 0.05) << v.transpose() << " from " << q0.transpose();
+      EXPECT_LT(worst_steady, 0.02) << v.transpose() << " from " << q0.transpose();
+      EXPECT_DOUBLE_EQ(loop.ctl.solver().last_scale(), 1.0);  // not velocity-limited: a real tracking test
+      EXPECT_DOUBLE_EQ(loop.ctl.solver().last_lambda(), 0.0);  // and undamped: a non-singular pose
     }
-    EXPECT_LT(worst_after, 0.05) << v.transpose();
-    EXPECT_LT(worst_steady, 0.02) << v.transpose();
-    EXPECT_DOUBLE_EQ(loop.ctl.solver().last_scale(), 1.0);  // not velocity-limited: a real tracking test
   }
 }
 
@@ -118,7 +125,9 @@ TEST(WamControl, BoundedAtAndAroundSingularZeroPose) {
     ASSERT_EQ(solver.solve(v, q, qd), Status::kOk);
     ASSERT_TRUE(qd.allFinite());
     for (int i = 0; i < 7; ++i) ASSERT_LE(std::abs(qd(i)), model.qd_max()(i) * (1 + 1e-12));
-    if (trial < 100) EXPECT_GT(solver.last_lambda(), 0.0);  // damping active at the singularity
+    if (trial < 100) {
+      EXPECT_GT(solver.last_lambda(), 0.0);  // damping active at the singularity
+    }
   }
   // Direction kept when scaling down: 100× the twist gives a parallel joint velocity.
   Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.01), qd_small(7), qd_big(7);
@@ -248,4 +257,28 @@ TEST(ArmSim, FreeFallConservesEnergyWithoutDampingOrFriction) {
   for (int k = 0; k < 2500; ++k) sim.step(zero);  // 0.5 s
   EXPECT_GT(sim.qd().norm(), 1.0);  // it really moved
   EXPECT_NEAR(energy(sim.q(), sim.qd()), e0, 0.02 * std::abs(e0) + 0.05);
+}
+
+TEST(JointPidGains, DefaultWamGainsKeepThe500HzLoopStableOverTheWorkspace) {
+  // Discrete-time margin of the derivative loop: the largest eigenvalue of dt·M(q)⁻¹·K_d (M with the
+  // armature) stays well below the explicit-update bound of 2 at random configurations.
+  RobotModel model(robot_urdf_path("wam"));
+  const JointPidGains g = JointPidGains::from_model(model);
+  KDL::ChainDynParam dyn(model.chain(), KDL::Vector(0, 0, -9.81));
+  KDL::JntArray q(7);
+  KDL::JntSpaceInertiaMatrix M(7);
+  std::mt19937 rng(21);
+  double worst = 0.0;
+  for (int s = 0; s < 300; ++s) {
+    q.data = test::random_q(model, rng);
+    dyn.JntToMass(q, M);
+    Eigen::MatrixXd Ma = M.data;
+    Ma.diagonal() += model.armature();
+    // eigenvalues of M⁻¹ K_d = those of the symmetric K_d^½ M⁻¹ K_d^½
+    const Eigen::VectorXd s_kd = g.kd.cwiseSqrt();
+    const Eigen::MatrixXd S = s_kd.asDiagonal() * Ma.inverse() * s_kd.asDiagonal();
+    worst = std::max(worst, 0.002 * Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S).eigenvalues().maxCoeff());
+  }
+  EXPECT_LT(worst, 1.0);  // 0.745 at these 300 configurations
+  EXPECT_GT(worst, 0.1);  // and the gains are not trivially small
 }
