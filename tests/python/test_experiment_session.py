@@ -198,3 +198,22 @@ def test_wam_session_is_deterministic(tmp_path):
     assert _csv(a.path) == _csv(b.path)
     smp = a.load_samples(1, 1)
     assert smp["joint_position"].shape[1] == 7 and smp["denso_joint_position"].shape == (6,)
+
+
+def test_bmi_session_follows_the_adaptive_policy_and_resumes(tmp_path):
+    cfg = small_cfg(**{"session.subjects": 1, "session.trials_per_subject": 12, "session.mode": "bmi"})
+    ref = runner.run_session(cfg, tmp_path / "ref", PLANT, workers=1, progress=False, impl=IMPL)
+    rows = read_rows(ref.path / "trials.csv")
+    pol = protocol.AdaptiveCTau.from_config(cfg["c_tau"]["adaptive"])
+    expected = pol.values([bool(r["success"]) for r in rows])[:-1]
+    assert [r["c_tau"] for r in rows] == expected and all(r["mode"] == "bmi" for r in rows)
+    assert len(set(expected)) > 1        # the policy acted within the session
+    # decoder noise: the same trial in gamepad mode gets a different input
+    g = runner.run_session(small_cfg(**{"session.subjects": 1, "session.trials_per_subject": 1}), tmp_path / "g",
+                           PLANT, workers=1, progress=False, impl=IMPL)
+    assert not np.allclose(g.load_samples(1, 1)["input"][:5], ref.load_samples(1, 1)["input"][:5])
+    # an interrupted BMI session recomputes c_tau from its table on resume
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_session(cfg, tmp_path / "cut", PLANT, workers=1, progress=False, impl=IMPL, interrupt_at=(1, 7, 3))
+    runner.run_session(cfg, tmp_path / "cut", PLANT, resume=True, workers=1, progress=False, impl=IMPL)
+    assert _csv(tmp_path / "cut") == _csv(ref.path)
