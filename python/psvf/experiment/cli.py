@@ -65,6 +65,11 @@ def _run(args) -> int:
     out = args.out or Path("sessions") / time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
     t0 = time.perf_counter()
     if args.backend == "lcm":
+        try:
+            import psvf_lcm  # noqa: F401
+            from psvf.runtime import launch  # noqa: F401
+        except ImportError as e:
+            raise SystemExit(f"--backend lcm needs the distributed runtime (psvf_lcm, psvf.runtime.launch) built: {e}")
         from psvf.experiment import lcm_backend
         lcm_backend.run_session(cfg, str(out), resume=args.resume, progress=not args.quiet)
     else:
