@@ -1,0 +1,86 @@
+"""``psvf spy`` (lcm-spy with the project's types) and ``psvf record`` (lcm-logger)."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+from . import paths
+
+
+def spy_command(url: str | None = None) -> list[str]:
+    """The java command line that runs lcm-spy with psvf_lcm.jar on the class path.
+
+    Debian's /usr/bin/lcm-spy does not start on Java 17, so lcm.spy.Spy is run directly.
+    """
+    cmd = ["java", "-Djava.net.preferIPv4Stack=true", "-cp", paths.spy_classpath(), "lcm.spy.Spy"]
+    if url:
+        cmd += ["--lcm-url", url]
+    return cmd
+
+
+def main_spy(args) -> int:
+    cmd = spy_command(args.lcm_url)
+    if args.headless:
+        cmd = ["xvfb-run", "-a", *cmd]
+    if args.print_command:
+        print(" ".join(cmd))
+        return 0
+    return subprocess.call(cmd)
+
+
+def record_command(path: str, url: str | None = None, channels: str | None = None) -> list[str]:
+    cmd = ["lcm-logger", "-f"]
+    if url:
+        cmd.append(f"--lcm-url={url}")
+    if channels:
+        cmd.append(f"--channel={channels}")
+    return cmd + [path]
+
+
+def main_record(args) -> int:
+    """Runs lcm-logger until Ctrl-C/SIGTERM, forwarding the signal so the log is flushed and
+    closed, and the logger never outlives this command."""
+    import signal
+
+    cmd = record_command(args.output, args.lcm_url, args.channels)
+    print(f"[psvf record] {' '.join(cmd)} (Ctrl-C to stop)", file=sys.stderr)
+    child = subprocess.Popen(cmd)
+
+    def forward(signum, frame):
+        if child.poll() is None:
+            child.send_signal(signal.SIGINT)
+
+    old = {s: signal.signal(s, forward) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        while True:
+            try:
+                rc = child.wait()
+                break
+            except KeyboardInterrupt:
+                forward(signal.SIGINT, None)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    return 0 if rc in (0, -signal.SIGINT) else rc
+
+
+def main_estop(args) -> int:
+    """Publishes an e-stop (or, with --reset, the release of the latch)."""
+    import time
+
+    import lcm
+    import psvf_lcm
+
+    m = psvf_lcm.estop_t()
+    m.utime = int(time.time() * 1e6)
+    m.engaged = not args.reset
+    m.reset = bool(args.reset)
+    m.source = "psvf estop"
+    m.reason = args.reason or ""
+    lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
+    for _ in range(3):  # UDP: say it three times
+        lc.publish("PSVF_ESTOP", m.encode())
+        time.sleep(0.01)
+    print("e-stop released" if args.reset else "e-stop engaged", file=sys.stderr)
+    return 0
