@@ -2,3 +2,4 @@
 include(core.cmake)
 include(robot.cmake)
 include(grasp.cmake)
+include(sim.cmake)
