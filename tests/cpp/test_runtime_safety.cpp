@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -295,4 +296,40 @@ TEST(RuntimeSafety, JointLimitsAreEnforced) {
   EXPECT_TRUE(r.take().empty());
   r.run_for(300);
   EXPECT_GE(r.counter("drop.WAM_STATE.out_of_range"), 20);
+}
+
+TEST(RuntimeSafety, OptionsThatRelaxTheRulesAreRefused) {
+  Bus bus(test_url());
+  auto refused = [&](const std::function<void(WamControlOptions&)>& change, const char* word) {
+    WamControlOptions o;
+    change(o);
+    try {
+      WamControlNode n(bus, o);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  const double nan = std::nan("");
+  EXPECT_TRUE(refused([](auto& o) { o.twist_timeout = 0.5; }, "twist_timeout"));
+  EXPECT_TRUE(refused([&](auto& o) { o.twist_timeout = nan; }, "twist_timeout"));
+  EXPECT_TRUE(refused([](auto& o) { o.twist_timeout = 0.0; }, "twist_timeout"));
+  EXPECT_TRUE(refused([](auto& o) { o.twist_limits.max_linear = INFINITY; }, "max_linear"));
+  EXPECT_TRUE(refused([](auto& o) { o.twist_limits.max_angular = -1.0; }, "max_angular"));
+  EXPECT_TRUE(refused([](auto& o) { o.workspace_min[1] = o.workspace_max[1] + 0.1; }, "workspace_min[1]"));
+  EXPECT_TRUE(refused([&](auto& o) { o.workspace_max[2] = nan; }, "workspace_min[2]"));
+  EXPECT_TRUE(refused([](auto& o) { o.joint_margin = -0.1; }, "joint_margin"));
+  EXPECT_TRUE(refused([](auto& o) { o.velocity_fraction = 1.5; }, "velocity_fraction"));
+  EXPECT_TRUE(refused([](auto& o) { o.period = 0.0; }, "period"));
+  EXPECT_TRUE(refused([](auto& o) { o.brake_time_constant = 0.001; }, "brake_time_constant"));
+  EXPECT_TRUE(refused([](auto& o) { o.pid_bandwidth_hz = 0.0; }, "pid_bandwidth_hz"));
+  EXPECT_FALSE(refused([](auto& o) { o.twist_timeout = 0.05; }, ""));  // tightening is fine
+
+  HalOptions h;
+  h.command_timeout = 1.0;  // the device would replay a dead controller's torque for a second
+  EXPECT_THROW(HalNode(bus, nullptr, nullptr, nullptr, h), std::invalid_argument);
+  h = HalOptions{};
+  h.period = -0.002;
+  EXPECT_THROW(HalNode(bus, nullptr, nullptr, nullptr, h), std::invalid_argument);
 }

@@ -10,7 +10,7 @@ const char* kUsage = R"(usage: psvf-wam-control [options]
   --lcm-url URL             LCM provider
   --robot NAME|URDF         arm model (default wam); --frame NAME (default palm)
   --period S                control period (default 0.002)
-  --twist-timeout S         hold without a valid twist (default 0.1)
+  --twist-timeout S         hold without a valid twist (default 0.1, at most 0.1)
   --max-linear M/S          twists faster than this are dropped (default 0.5)
   --max-angular RAD/S       (default 2.0)
   --workspace x0,y0,z0,x1,y1,z1   palm box, m (default -0.2,-0.8,-0.1,1.0,0.8,1.2)

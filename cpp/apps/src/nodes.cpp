@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
+#include <stdexcept>
 
 #include "psvf/fixture_generators.hpp"
 
@@ -11,6 +13,49 @@ namespace psvf::bus {
 
 namespace {
 double ns_to_us(int64_t ns) { return double(ns) * 1e-3; }
+
+[[noreturn]] void bad_option(const std::string& who, const std::string& what, double value) {
+  std::ostringstream os;
+  os << who << ": " << what << ", got " << value;
+  throw std::invalid_argument(os.str());
+}
+
+void check_wam_control_options(const WamControlOptions& o) {
+  const std::string w = "WamControlNode";
+  if (!(o.period > 0.0 && o.period <= 0.1)) bad_option(w, "period must be in (0, 0.1] s", o.period);
+  // DESIGN.md: no valid command for 100 ms -> hold. The option may tighten the rule, not relax it.
+  if (!(o.twist_timeout > 0.0 && o.twist_timeout <= 0.1))
+    bad_option(w, "twist_timeout must be in (0, 0.1] s", o.twist_timeout);
+  if (!(o.twist_limits.max_linear > 0.0 && std::isfinite(o.twist_limits.max_linear)))
+    bad_option(w, "twist_limits.max_linear must be finite and > 0 m/s", o.twist_limits.max_linear);
+  if (!(o.twist_limits.max_angular > 0.0 && std::isfinite(o.twist_limits.max_angular)))
+    bad_option(w, "twist_limits.max_angular must be finite and > 0 rad/s", o.twist_limits.max_angular);
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(o.workspace_min[i]) || !std::isfinite(o.workspace_max[i]) ||
+        !(o.workspace_min[i] < o.workspace_max[i]))
+      bad_option(w, "workspace_min[" + std::to_string(i) + "] must be finite and below workspace_max[" +
+                        std::to_string(i) + "] = " + std::to_string(o.workspace_max[i]),
+                 o.workspace_min[i]);
+  }
+  if (!(o.joint_margin >= 0.0 && std::isfinite(o.joint_margin)))
+    bad_option(w, "joint_margin must be finite and >= 0 rad", o.joint_margin);
+  if (!(o.velocity_fraction > 0.0 && o.velocity_fraction <= 1.0))
+    bad_option(w, "velocity_fraction must be in (0, 1]", o.velocity_fraction);
+  if (!(o.brake_time_constant >= 2.0 * o.period && std::isfinite(o.brake_time_constant)))
+    bad_option(w, "brake_time_constant must be finite and >= two control periods (" +
+                      std::to_string(2.0 * o.period) + " s)",
+               o.brake_time_constant);
+  if (!(o.pid_bandwidth_hz > 0.0 && std::isfinite(o.pid_bandwidth_hz)))
+    bad_option(w, "pid_bandwidth_hz must be finite and > 0", o.pid_bandwidth_hz);
+}
+
+void check_hal_options(const HalOptions& o) {
+  const std::string w = "HalNode";
+  if (!(o.period > 0.0 && o.period <= 0.1)) bad_option(w, "period must be in (0, 0.1] s", o.period);
+  // The device keeps a late joint command at most this long, then holds by itself.
+  if (!(o.command_timeout >= 0.0 && o.command_timeout <= 0.1))
+    bad_option(w, "command_timeout must be in [0, 0.1] s", o.command_timeout);
+}
 
 void write_stat(std::ostream& os, const char* name, const SampleStats& s, bool comma) {
   os << "  \"" << name << "\": {\"count\": " << s.size();
@@ -45,6 +90,7 @@ HalNode::HalNode(Bus& bus, std::unique_ptr<hal::ArmDevice> arm, std::unique_ptr<
                  std::unique_ptr<hal::InputDevice> input, HalOptions options)
     : bus_(bus), arm_(std::move(arm)), positioner_(std::move(positioner)), input_(std::move(input)),
       opt_(std::move(options)), status_(bus, opt_.process) {
+  check_hal_options(opt_);
   if (arm_) {
     const int n = arm_->num_joints();
     tau_ = Eigen::VectorXd::Zero(n);
@@ -223,6 +269,7 @@ void HalNode::run(double max_seconds) {
 
 WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
     : bus_(bus), opt_(std::move(options)), status_(bus, opt_.process) {
+  check_wam_control_options(opt_);
   model_ = std::make_unique<RobotModel>(robot_urdf_path(opt_.robot), opt_.frame);
   kin_ = std::make_unique<Kinematics>(*model_);
   palm_index_ = model_->frame_index(opt_.frame);

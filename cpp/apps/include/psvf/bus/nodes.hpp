@@ -100,7 +100,7 @@ struct WamControlOptions {
   std::string robot = "wam";           ///< URDF name or path
   std::string frame = "palm";          ///< controlled frame
   double period = 0.002;               ///< control period, s
-  double twist_timeout = 0.1;          ///< no valid twist for this long → zero velocity and hold, s
+  double twist_timeout = 0.1;          ///< no valid twist for this long → zero velocity and hold, s (≤ 0.1)
   TwistLimits twist_limits;            ///< twists asking for more are dropped
   Eigen::Vector3d workspace_min = Eigen::Vector3d(-0.2, -0.8, -0.1);  ///< palm box, world frame, m
   Eigen::Vector3d workspace_max = Eigen::Vector3d(1.0, 0.8, 1.2);
