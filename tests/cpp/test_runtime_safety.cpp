@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <limits>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -77,9 +78,10 @@ struct Rig {
     state_time[s.seq] = Clock::now();
     lc.publish(channels::kWamState, &s);
   }
-  void twist(const std::array<double, 6>& v) {
+  /// A twist stamped `age_us` before now (negative: in the future).
+  void twist(const std::array<double, 6>& v, int64_t age_us = 0) {
     psvf_lcm::twist_cmd_t t{};
-    t.utime = now_utime();
+    t.utime = now_utime() - age_us;
     t.seq = ++twist_seq;
     for (int i = 0; i < 6; ++i) t.v[i] = t.phi[i] = v[i];
     last_twist = Clock::now();
@@ -298,6 +300,54 @@ TEST(RuntimeSafety, JointLimitsAreEnforced) {
   EXPECT_GE(r.counter("drop.WAM_STATE.out_of_range"), 20);
 }
 
+// A twist's utime is the sender's clock: a replayed or long-delayed twist, or one from the future
+// (corrupt, or a sender whose clock is off), is not a command; one sent 80 ms ago is valid for
+// the 20 ms left of its 100 ms, not for 100 ms from its arrival.
+TEST(RuntimeSafety, StaleAndFutureTwistsAreDropped) {
+  Rig r;
+  const auto stale = [&](int64_t age_us) {
+    auto t0 = Rig::Clock::now();
+    int k = 0;
+    while (Rig::Clock::now() - t0 < std::chrono::milliseconds(150)) {
+      if (k % 15 == 0) r.twist(kForward, age_us);
+      r.state();
+      ++k;
+      auto until = t0 + std::chrono::microseconds(2000 * k);
+      while (Rig::Clock::now() < until) r.lc.handleTimeout(1);
+    }
+  };
+  for (int64_t age : {int64_t(150'000), int64_t(10'000'000), int64_t(-150'000), int64_t(-10'000'000)}) {
+    stale(age);
+    auto c = r.take();
+    ASSERT_GT(c.size(), 40u);
+    EXPECT_TRUE(all_mode(c, Cmd::MODE_HOLD)) << "twist aged " << age << " us was used";
+  }
+  // Extreme utimes (garbage) are no trouble either.
+  for (int64_t u : {std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max(), int64_t(0)}) {
+    psvf_lcm::twist_cmd_t t{};
+    t.utime = u;
+    t.seq = 1;
+    t.v[0] = 0.05;
+    r.lc.publish(channels::kTwist, &t);
+  }
+  r.run_for(300);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_HOLD));
+  EXPECT_EQ(r.counter("drop.PSVF_TWIST.stale"), r.twist_seq + 3);  // every one of them, counted
+
+  // One twist sent 80 ms ago: at most ~20 ms of TRACK (+ slack for a loaded machine), then HOLD.
+  r.twist(kForward, 80'000);
+  r.run_for(100);
+  auto c = r.take();
+  ASSERT_GT(c.size(), 30u);
+  std::size_t track = 0;
+  for (const auto& m : c) track += m.mode == Cmd::MODE_TRACK;
+  EXPECT_LE(track, 15u);  // 20 ms = 10 states; 100 ms from arrival would be ~50
+  EXPECT_EQ(int(c.back().mode), int(Cmd::MODE_HOLD));
+  // A current twist is used at once.
+  r.run_for(100, &kForward);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_TRACK, 5));
+}
+
 TEST(RuntimeSafety, OptionsThatRelaxTheRulesAreRefused) {
   Bus bus(test_url());
   auto refused = [&](const std::function<void(WamControlOptions&)>& change, const char* word) {
@@ -315,6 +365,7 @@ TEST(RuntimeSafety, OptionsThatRelaxTheRulesAreRefused) {
   EXPECT_TRUE(refused([](auto& o) { o.twist_timeout = 0.5; }, "twist_timeout"));
   EXPECT_TRUE(refused([&](auto& o) { o.twist_timeout = nan; }, "twist_timeout"));
   EXPECT_TRUE(refused([](auto& o) { o.twist_timeout = 0.0; }, "twist_timeout"));
+  EXPECT_TRUE(refused([](auto& o) { o.max_twist_age = -1.0; }, "max_twist_age"));
   EXPECT_TRUE(refused([](auto& o) { o.twist_limits.max_linear = INFINITY; }, "max_linear"));
   EXPECT_TRUE(refused([](auto& o) { o.twist_limits.max_angular = -1.0; }, "max_angular"));
   EXPECT_TRUE(refused([](auto& o) { o.workspace_min[1] = o.workspace_max[1] + 0.1; }, "workspace_min[1]"));
@@ -325,6 +376,7 @@ TEST(RuntimeSafety, OptionsThatRelaxTheRulesAreRefused) {
   EXPECT_TRUE(refused([](auto& o) { o.brake_time_constant = 0.001; }, "brake_time_constant"));
   EXPECT_TRUE(refused([](auto& o) { o.pid_bandwidth_hz = 0.0; }, "pid_bandwidth_hz"));
   EXPECT_FALSE(refused([](auto& o) { o.twist_timeout = 0.05; }, ""));  // tightening is fine
+  EXPECT_FALSE(refused([](auto& o) { o.max_twist_age = 0.0; }, ""));   // off: hosts without clock sync
 
   HalOptions h;
   h.command_timeout = 1.0;  // the device would replay a dead controller's torque for a second

@@ -106,6 +106,7 @@ const char* to_string(Reject r) noexcept {
     case Reject::kDecode: return "decode";
     case Reject::kNonFinite: return "non_finite";
     case Reject::kOutOfRange: return "out_of_range";
+    case Reject::kStale: return "stale";
   }
   return "unknown";
 }

@@ -11,6 +11,8 @@ const char* kUsage = R"(usage: psvf-wam-control [options]
   --robot NAME|URDF         arm model (default wam); --frame NAME (default palm)
   --period S                control period (default 0.002)
   --twist-timeout S         hold without a valid twist (default 0.1, at most 0.1)
+  --max-twist-age S         drop twists whose utime is further than this from our clock
+                            (default 0.1; 0 = off, for hosts without synchronised clocks)
   --max-linear M/S          twists faster than this are dropped (default 0.5)
   --max-angular RAD/S       (default 2.0)
   --workspace x0,y0,z0,x1,y1,z1   palm box, m (default -0.2,-0.8,-0.1,1.0,0.8,1.2)
@@ -41,6 +43,7 @@ int main(int argc, char** argv) {
     o.frame = args.str("frame", "palm");
     o.period = args.num("period", 0.002);
     o.twist_timeout = args.num("twist-timeout", 0.1);
+    o.max_twist_age = args.num("max-twist-age", 0.1);
     o.twist_limits.max_linear = args.num("max-linear", 0.5);
     o.twist_limits.max_angular = args.num("max-angular", 2.0);
     auto ws = args.nums("workspace", {-0.2, -0.8, -0.1, 1.0, 0.8, 1.2});

@@ -26,6 +26,8 @@ void check_wam_control_options(const WamControlOptions& o) {
   // DESIGN.md: no valid command for 100 ms -> hold. The option may tighten the rule, not relax it.
   if (!(o.twist_timeout > 0.0 && o.twist_timeout <= 0.1))
     bad_option(w, "twist_timeout must be in (0, 0.1] s", o.twist_timeout);
+  if (!(o.max_twist_age >= 0.0 && std::isfinite(o.max_twist_age)))
+    bad_option(w, "max_twist_age must be finite and >= 0 s (0 = not checked)", o.max_twist_age);
   if (!(o.twist_limits.max_linear > 0.0 && std::isfinite(o.twist_limits.max_linear)))
     bad_option(w, "twist_limits.max_linear must be finite and > 0 m/s", o.twist_limits.max_linear);
   if (!(o.twist_limits.max_angular > 0.0 && std::isfinite(o.twist_limits.max_angular)))
@@ -313,10 +315,19 @@ WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
 Reject WamControlNode::on_twist(const psvf_lcm::twist_cmd_t& m, int64_t) {
   Reject r = validate(m, opt_.twist_limits);
   if (r != Reject::kNone) return r;
+  const int64_t recv_ns = monotonic_ns();
+  int64_t valid_from_ns = recv_ns;
+  if (opt_.max_twist_age > 0.0) {
+    // Sender's clock against ours: a replayed, long-delayed or corrupt twist is not a command.
+    const double age_us = double(now_utime()) - double(m.utime);  // in double: any int64 utime is safe
+    const double max_us = opt_.max_twist_age * 1e6;
+    if (!(std::abs(age_us) <= max_us)) return Reject::kStale;
+    if (age_us > 0.0) valid_from_ns = recv_ns - static_cast<int64_t>(age_us * 1e3);  // watchdog from its send time
+  }
   for (int i = 0; i < 6; ++i) twist_v_[i] = m.v[i];
   twist_seq_ = m.seq;
   twist_utime_ = m.utime;
-  twist_recv_ns_ = monotonic_ns();
+  twist_recv_ns_ = valid_from_ns;
   return Reject::kNone;
 }
 

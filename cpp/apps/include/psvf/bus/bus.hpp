@@ -73,8 +73,8 @@ class Counters {
   std::map<std::string, int64_t> values_;
 };
 
-/// Why a received message was not used.
-enum class Reject { kNone, kTooShort, kBadLengths, kDecode, kNonFinite, kOutOfRange };
+/// Why a received message was not used (kStale: its utime is too old or in the future).
+enum class Reject { kNone, kTooShort, kBadLengths, kDecode, kNonFinite, kOutOfRange, kStale };
 const char* to_string(Reject r) noexcept;
 
 /// Checks the array lengths of an encoded psvf_lcm message before it is decoded: every

@@ -101,6 +101,11 @@ struct WamControlOptions {
   std::string frame = "palm";          ///< controlled frame
   double period = 0.002;               ///< control period, s
   double twist_timeout = 0.1;          ///< no valid twist for this long → zero velocity and hold, s (≤ 0.1)
+  /// Twists whose utime (sender's clock) is more than this older or newer than the receiver's
+  /// clock are dropped as stale (replayed, delayed or corrupt), and a fresh twist's watchdog
+  /// window starts at its utime, not at its arrival, s. 0 = not checked (hosts without
+  /// synchronised clocks; the watchdog then runs on the arrival time only).
+  double max_twist_age = 0.1;
   TwistLimits twist_limits;            ///< twists asking for more are dropped
   Eigen::Vector3d workspace_min = Eigen::Vector3d(-0.2, -0.8, -0.1);  ///< palm box, world frame, m
   Eigen::Vector3d workspace_max = Eigen::Vector3d(1.0, 0.8, 1.2);
