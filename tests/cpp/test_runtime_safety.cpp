@@ -43,6 +43,7 @@ struct Rig {
   std::vector<psvf_lcm::status_t> statuses;
   RobotModel model{robot_urdf_path("wam"), "palm"};
   Eigen::VectorXd q = hal::SimWam::home();
+  Eigen::VectorXd qd = Eigen::VectorXd::Zero(7);  // joint velocities the fake HAL reports
   int64_t seq = 0;
   int64_t twist_seq = 0;
   using Clock = std::chrono::steady_clock;
@@ -73,7 +74,7 @@ struct Rig {
     s.seq = ++seq;
     s.num_joints = int(q.size());
     s.position.assign(q.data(), q.data() + q.size());
-    s.velocity.assign(q.size(), 0.0);
+    s.velocity.assign(qd.data(), qd.data() + qd.size());
     s.effort.assign(q.size(), 0.0);
     state_time[s.seq] = Clock::now();
     lc.publish(channels::kWamState, &s);
@@ -298,6 +299,45 @@ TEST(RuntimeSafety, JointLimitsAreEnforced) {
   EXPECT_TRUE(r.take().empty());
   r.run_for(300);
   EXPECT_GE(r.counter("drop.WAM_STATE.out_of_range"), 20);
+}
+
+TEST(RuntimeSafety, TorqueLimitsAreEnforced) {
+  Rig r;
+  r.run_for(150, &kForward);
+  ASSERT_TRUE(all_mode(r.take(), Cmd::MODE_TRACK, 10));
+  // The arm reports running at 2.5 x its velocity limits (accepted: within 3 x), and the twists
+  // stop: braking asks τ = g − M q̇ / 6 ms, far beyond the motors. Every command stays within
+  // tau_max, and the clamp is really hit (some joint at exactly ±tau_max).
+  r.qd = r.model.qd_max() * 2.5;
+  r.run_for(250);
+  auto c = r.take();
+  ASSERT_GT(c.size(), 80u);
+  expect_safe(c, r.model);
+  int at_limit = 0;
+  for (const auto& m : c)
+    for (int i = 0; i < m.num_joints; ++i)
+      if (std::abs(m.torque[i]) == r.model.tau_max()[i]) ++at_limit;
+  EXPECT_GT(at_limit, 50);
+  EXPECT_GT(r.counter("limit.torque"), 0);
+}
+
+TEST(RuntimeSafety, JointStateOfTheWrongArmIsDropped) {
+  Rig r;
+  for (int n : {0, 6, 8}) {
+    psvf_lcm::joint_state_t s{};
+    s.utime = now_utime();
+    s.seq = 1;
+    s.num_joints = n;
+    s.position.assign(n, 0.0);
+    s.velocity.assign(n, 0.0);
+    s.effort.assign(n, 0.0);
+    for (int k = 0; k < 10; ++k) r.lc.publish(channels::kWamState, &s);
+  }
+  for (int i = 0; i < 50; ++i) r.lc.handleTimeout(1);
+  EXPECT_TRUE(r.take().empty());  // no command answers a state of another arm
+  r.run_for(300);                 // real states are answered; heartbeats carry the count
+  EXPECT_GT(r.take().size(), 50u);
+  EXPECT_EQ(r.counter("drop.WAM_STATE.out_of_range"), 30);
 }
 
 // A twist's utime is the sender's clock: a replayed or long-delayed twist, or one from the future
