@@ -130,3 +130,54 @@ def test_shipped_configs_load():
         cfg = LaunchConfig.load(os.path.join(root, name))
         assert [p.binary for p in cfg.processes] == ["psvf-hal", "psvf-wam-control", "psvf-fixture"]
         assert cfg.url.endswith("ttl=0")
+
+
+def _processes_with_arg(arg: str) -> list[int]:
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/cmdline", "rb") as f:
+                    if arg.encode() in f.read().split(b"\0") and not _gone(int(d)):
+                        out.append(int(d))
+            except OSError:
+                pass
+    return out
+
+
+def _venv_path_env():
+    # As under an activated venv: the PyPI lcm package's `lcm-logger` wrapper (a Python script
+    # that runs the real logger as its child) comes first on PATH.
+    env = dict(os.environ)
+    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
+    return env
+
+
+def test_lcm_tools_are_native_even_behind_a_wrapper(tmp_path):
+    from psvf.runtime import paths, tools
+
+    fake = tmp_path / "lcm-logger"
+    fake.write_text("#!/bin/sh\nexec sleep 100\n")
+    fake.chmod(0o755)
+    old = os.environ["PATH"]
+    os.environ["PATH"] = str(tmp_path) + os.pathsep + old
+    try:
+        logger = paths.find_lcm_tool("lcm-logger")
+        assert logger != fake
+        assert logger.read_bytes()[:4] == b"\x7fELF"
+        assert tools.record_command("x.lcm")[0] == str(logger)
+    finally:
+        os.environ["PATH"] = old
+
+
+def test_the_recorder_dies_with_the_launcher(tmp_path):
+    log = str(tmp_path / "rec.lcm")
+    p = _launch(tmp_path, "--record", log, env=_venv_path_env())
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        if "all processes healthy" in p.stderr.readline():
+            break
+    assert _processes_with_arg(log), "no logger running"
+    p.kill()  # SIGKILL: the logger itself must get PR_SET_PDEATHSIG, not a wrapper around it
+    p.wait()
+    assert wait_for(lambda: not _processes_with_arg(log), 5.0), _processes_with_arg(log)

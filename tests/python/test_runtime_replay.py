@@ -1,5 +1,6 @@
 """Gamepad `replay`: psvf-hal republishes the gamepad channel of an LCM log with its spacing;
 `psvf record` (lcm-logger) writes a log that decodes."""
+import os
 import signal
 import subprocess
 import sys
@@ -66,3 +67,35 @@ def test_psvf_record_writes_a_decodable_log(tmp_path):
         rec.wait(timeout=10)
     events = list(messages.read_log(out))
     assert [e.msg.seq for e in events if e.channel == "PSVF_GAMEPAD"] == list(range(20))
+
+
+def test_psvf_record_leaves_no_logger_behind_on_sigterm(tmp_path):
+    out = str(tmp_path / "rec.lcm")
+    env = dict(os.environ)
+    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")  # as in an activated venv
+    rec = subprocess.Popen([sys.executable, "-m", "psvf.cli", "record", out, "--lcm-url", private_url()],
+                           stderr=subprocess.PIPE, env=env)
+
+    def loggers():
+        found = []
+        for d in os.listdir("/proc"):
+            if d.isdigit():
+                try:
+                    with open(f"/proc/{d}/cmdline", "rb") as f:
+                        args = f.read().split(b"\0")
+                    with open(f"/proc/{d}/stat") as f:
+                        zombie = f.read().split()[2] == "Z"
+                except OSError:
+                    continue
+                if out.encode() in args and b"lcm-logger" in b" ".join(args) and not zombie:
+                    found.append(int(d))
+        return found
+
+    try:
+        assert wait_for(lambda: loggers(), 5.0)
+        rec.send_signal(signal.SIGTERM)
+        rec.wait(timeout=10)
+    finally:
+        if rec.poll() is None:
+            rec.kill()
+    assert wait_for(lambda: not loggers(), 5.0), loggers()

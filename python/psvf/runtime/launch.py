@@ -191,7 +191,8 @@ class Launcher:
     def start(self) -> None:
         self.monitor = StatusMonitor(self.config.url)
         if self.record:
-            self._spawn("lcm-logger", ["lcm-logger", "-q", "-f", f"--lcm-url={self.config.url}", self.record])
+            logger = str(paths.find_lcm_tool("lcm-logger"))  # native: a wrapper would orphan it
+            self._spawn("lcm-logger", [logger, "-q", "-f", f"--lcm-url={self.config.url}", self.record])
         for p in self.config.processes:
             argv = [str(paths.find_binary(p.binary)), "--lcm-url", self.config.url, *p.args]
             self._spawn(p.name, argv)

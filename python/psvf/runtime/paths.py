@@ -60,6 +60,38 @@ def find_binary(name: str) -> Path:
                             "and not on PATH (run scripts/bootstrap)")
 
 
+def _is_native(path: Path) -> bool:
+    try:
+        with open(path, "rb") as f:
+            return f.read(4) == b"\x7fELF"
+    except OSError:
+        return False
+
+
+def find_lcm_tool(name: str) -> Path:
+    """Path of the native LCM tool ``name`` (``lcm-logger``, ``lcm-logplayer``, ...).
+
+    The PyPI ``lcm`` package installs ``lcm-logger`` etc. as Python wrappers that run the real
+    executable as a *child*: a signal (or PR_SET_PDEATHSIG) reaches only the wrapper, and the
+    real logger is left running as an orphan. So the first native executable on PATH is used,
+    then the one that wrapper would run (``lcm/../bin`` of the Python package).
+    """
+    for d in os.environ.get("PATH", "").split(os.pathsep):
+        p = Path(d or ".") / name
+        if p.is_file() and os.access(p, os.X_OK) and _is_native(p):
+            return p
+    try:
+        import lcm
+
+        p = Path(lcm.__file__).resolve().parent.parent / "bin" / name
+        if p.is_file() and _is_native(p):
+            return p
+    except ImportError:
+        pass
+    raise FileNotFoundError(f"{name}: no native executable on PATH nor in the lcm Python package "
+                            "(Debian: apt-get install liblcm-bin)")
+
+
 def find_lcm_jar() -> Path:
     """Path of psvf_lcm.jar, the generated Java message types."""
     env = os.environ.get("PSVF_LCM_JAR")

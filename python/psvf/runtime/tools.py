@@ -30,7 +30,7 @@ def main_spy(args) -> int:
 
 
 def record_command(path: str, url: str | None = None, channels: str | None = None) -> list[str]:
-    cmd = ["lcm-logger", "-f"]
+    cmd = [str(paths.find_lcm_tool("lcm-logger")), "-f"]
     if url:
         cmd.append(f"--lcm-url={url}")
     if channels:
