@@ -11,9 +11,10 @@ import time
 from pathlib import Path
 
 import psvf_lcm
+import pytest
 
 from psvf.runtime import messages, paths, tools
-from runtime_support import private_url
+from runtime_support import private_url, wait_for
 
 HERE = Path(__file__).resolve().parent
 XVFB = ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24"]
@@ -105,3 +106,55 @@ def test_psvf_spy_command_starts_headless():
     finally:
         os.killpg(p.pid, signal.SIGTERM)
         p.wait(timeout=10)
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except (FileNotFoundError, IndexError):
+        return False
+
+
+def _spy_tree(url):
+    """Pids of every process of a `psvf spy` on `url` below the psvf command: the processes
+    naming the URL (guard shell, xvfb-run, java) and the Xvfb started by that xvfb-run."""
+    named, parents = [], {}
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/cmdline", "rb") as f:
+                args = f.read().split(b"\0")
+            with open(f"/proc/{d}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        parents[int(d)] = (ppid, args)
+        if url.encode() in args and b"psvf.cli" not in args:
+            named.append(int(d))
+    xvfb = [pid for pid, (ppid, args) in parents.items() if ppid in named and args[0].endswith(b"Xvfb")]
+    return [p for p in named + xvfb if _alive(p)]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_psvf_spy_headless_leaves_no_xvfb_or_java(sig):
+    # Only the psvf command is signalled (as a launcher or `kill PID` does), not its group.
+    url = private_url()
+    p = subprocess.Popen([sys.executable, "-m", "psvf.cli", "spy", "--headless", "--lcm-url", url],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        def started():
+            tree = _spy_tree(url)
+            return len(tree) >= 4 and tree  # guard shell, xvfb-run, java, Xvfb
+        assert wait_for(started, 15.0), _spy_tree(url)
+        tree = _spy_tree(url)
+        p.send_signal(sig)
+        p.wait(timeout=10)
+        assert wait_for(lambda: not [pid for pid in tree if _alive(pid)], 5.0), \
+            [pid for pid in tree if _alive(pid)]
+    finally:
+        if p.poll() is None:
+            p.kill()
+        for pid in _spy_tree(url):
+            os.kill(pid, signal.SIGKILL)

@@ -19,14 +19,51 @@ def spy_command(url: str | None = None) -> list[str]:
     return cmd
 
 
+# Runs "$@" in the background and, on SIGTERM/SIGINT/SIGHUP, sends SIGTERM to its whole process
+# group: xvfb-run does not pass a signal on to Xvfb and java, so signalling it alone leaves both.
+_GROUP_GUARD = 'trap "trap - TERM; kill -TERM 0" TERM INT HUP; "$@" & wait $!'
+
+
 def main_spy(args) -> int:
+    """Runs lcm-spy (under xvfb-run with --headless) and never leaves it behind: the tool runs in
+    a process group of its own, which is terminated on Ctrl-C, SIGTERM, when this command exits,
+    and (through PR_SET_PDEATHSIG on the group's guard shell) when this command is killed."""
+    import signal
+
+    from .launch import _child_setup
+
     cmd = spy_command(args.lcm_url)
     if args.headless:
         cmd = ["xvfb-run", "-a", *cmd]
     if args.print_command:
         print(" ".join(cmd))
         return 0
-    return subprocess.call(cmd)
+    child = subprocess.Popen(["sh", "-c", _GROUP_GUARD, "psvf-spy", *cmd], start_new_session=True,
+                             preexec_fn=_child_setup)
+
+    stopped = []
+
+    def stop(signum=None, frame=None):
+        stopped.append(signum)
+        if child.poll() is None:
+            child.send_signal(signal.SIGTERM)
+
+    old = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+    try:
+        while True:
+            try:
+                rc = child.wait()
+                break
+            except KeyboardInterrupt:
+                stop()
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        try:
+            os.killpg(child.pid, signal.SIGKILL)  # whatever is left of the group
+        except (ProcessLookupError, PermissionError):
+            pass
+    return 0 if stopped and rc == -signal.SIGTERM else rc
 
 
 def record_command(path: str, url: str | None = None, channels: str | None = None) -> list[str]:
