@@ -181,3 +181,21 @@ def test_the_recorder_dies_with_the_launcher(tmp_path):
     p.kill()  # SIGKILL: the logger itself must get PR_SET_PDEATHSIG, not a wrapper around it
     p.wait()
     assert wait_for(lambda: not _processes_with_arg(log), 5.0), _processes_with_arg(log)
+
+
+def test_a_child_whose_launcher_died_before_prctl_does_not_start():
+    # PR_SET_PDEATHSIG set after the parent is already gone never fires; the child must notice
+    # that it has been reparented (here: it was told to expect a parent it does not have).
+    import functools
+
+    from psvf.runtime import launch
+
+    orphan = subprocess.Popen(["sleep", "30"], preexec_fn=functools.partial(launch._child_setup, 1))
+    assert orphan.wait(timeout=5) == launch._ORPHANED_EXIT
+    ours = subprocess.Popen(["sleep", "30"], preexec_fn=launch.child_setup_for_this_process())
+    try:
+        time.sleep(0.2)
+        assert ours.poll() is None  # the right parent: it runs
+    finally:
+        ours.kill()
+        ours.wait()

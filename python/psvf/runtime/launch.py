@@ -28,6 +28,7 @@ Config (see configs/runtime/sim.toml)::
 from __future__ import annotations
 
 import ctypes
+import functools
 import itertools
 import os
 import signal
@@ -47,11 +48,23 @@ from . import messages, paths
 _PR_SET_PDEATHSIG = 1
 
 
-def _child_setup() -> None:  # runs in the child between fork and exec
+def _child_setup(parent_pid: int | None = None) -> None:  # runs in the child between fork and exec
     try:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
     except OSError:
         pass
+    # A parent that died between fork and prctl sends no signal: the child would run on as an
+    # orphan. It has been reparented by now, so it can tell, and gives up before exec.
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(_ORPHANED_EXIT)
+
+
+_ORPHANED_EXIT = 75
+
+
+def child_setup_for_this_process():
+    """preexec_fn for children of this process: PR_SET_PDEATHSIG, and no start if we are gone."""
+    return functools.partial(_child_setup, os.getpid())
 
 
 @dataclass
@@ -185,7 +198,8 @@ class Launcher:
 
     def _spawn(self, name: str, argv: list[str]) -> None:
         out = subprocess.DEVNULL if self.quiet_children else None
-        self.children[name] = subprocess.Popen(argv, preexec_fn=_child_setup, stdout=out, stderr=None)
+        self.children[name] = subprocess.Popen(argv, preexec_fn=child_setup_for_this_process(), stdout=out,
+                                                stderr=None)
         self._say(f"started {name} (pid {self.children[name].pid}): {' '.join(argv)}")
 
     def start(self) -> None:

@@ -30,7 +30,7 @@ def main_spy(args) -> int:
     and (through PR_SET_PDEATHSIG on the group's guard shell) when this command is killed."""
     import signal
 
-    from .launch import _child_setup
+    from .launch import child_setup_for_this_process
 
     cmd = spy_command(args.lcm_url)
     if args.headless:
@@ -39,7 +39,7 @@ def main_spy(args) -> int:
         print(" ".join(cmd))
         return 0
     child = subprocess.Popen(["sh", "-c", _GROUP_GUARD, "psvf-spy", *cmd], start_new_session=True,
-                             preexec_fn=_child_setup)
+                             preexec_fn=child_setup_for_this_process())
 
     stopped = []
 
