@@ -425,3 +425,45 @@ TEST(RuntimeSafety, OptionsThatRelaxTheRulesAreRefused) {
   h.period = -0.002;
   EXPECT_THROW(HalNode(bus, nullptr, nullptr, nullptr, h), std::invalid_argument);
 }
+
+// The HAL applies only commands that answer its own recent states: a replayed or foreign
+// WAM_COMMAND (valid in every field) is dropped as stale, and never applied as a late command.
+TEST(RuntimeSafety, HalAppliesOnlyAnswersToItsOwnRecentStates) {
+  const std::string url = test_url();
+  Bus bus(url);
+  auto arm = std::make_unique<hal::SimWam>();
+  const Eigen::VectorXd tau_max = arm->limits().tau_max;
+  HalNode node(bus, std::move(arm), nullptr, nullptr, HalOptions{});
+  lcm::LCM lc(url);
+  auto command = [&](int64_t state_seq) {
+    Cmd c{};
+    c.utime = now_utime();
+    c.state_seq = state_seq;
+    c.num_joints = 7;
+    c.torque.assign(7, 0.0);
+    c.torque[0] = tau_max[0];  // a valid, large torque
+    c.position_desired.assign(7, 0.0);
+    c.velocity_desired.assign(7, 0.0);
+    lc.publish(channels::kWamCommand, &c);
+  };
+  auto period = [&](int64_t state_seq_offset, int64_t& seq) {
+    node.tick();
+    ++seq;  // the state just published
+    command(seq + state_seq_offset);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    bus.handle_pending();
+  };
+  int64_t seq = 0;
+  int sent = 0;
+  for (int64_t off : {int64_t(1), int64_t(1000), int64_t(-100), int64_t(-1'000'000)})
+    for (int k = 0; k < 10; ++k, ++sent) period(off, seq);
+  node.tick();
+  EXPECT_EQ(bus.counters().get("drop.WAM_COMMAND.stale"), sent);
+  EXPECT_EQ(bus.counters().get("arm.late_command"), 0);
+  EXPECT_GE(bus.counters().get("arm.hold_watchdog"), 1);
+  // Answers to the current or a recent state are used (late ones too).
+  ++seq;
+  for (int k = 0; k < 10; ++k) period(-1, seq);
+  EXPECT_EQ(bus.counters().get("drop.WAM_COMMAND.stale"), sent);
+  EXPECT_GE(bus.counters().get("arm.late_command"), 9);
+}

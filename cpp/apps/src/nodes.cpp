@@ -107,6 +107,11 @@ HalNode::HalNode(Bus& bus, std::unique_ptr<hal::ArmDevice> arm, std::unique_ptr<
         channels::kWamCommand, [this](const psvf_lcm::joint_command_t& m, int64_t) {
           Reject r = validate(m, arm_->limits().tau_max);
           if (r != Reject::kNone) return r;
+          // A command answers one of the states published in the last command_timeout; any other
+          // (a log replayed onto the bus, a controller from before a restart) is not applied, not
+          // even as a late command.
+          const int64_t max_lag = 1 + static_cast<int64_t>(std::ceil(opt_.command_timeout / opt_.period));
+          if (m.state_seq > seq_ || m.state_seq < seq_ - max_lag) return Reject::kStale;
           const int64_t now = monotonic_ns();
           for (int i = 0; i < tau_.size(); ++i) tau_[i] = m.torque[i];
           tau_recv_ns_ = now;
