@@ -49,6 +49,7 @@ struct Rig {
   using Clock = std::chrono::steady_clock;
   std::map<int64_t, Clock::time_point> state_time;  // seq -> when published
   Clock::time_point last_twist;
+  int64_t last_twist_utime = 0;  // its utime (sender's clock, µs)
 
   explicit Rig(WamControlOptions o = {}) {
     node = std::make_unique<WamControlNode>(node_bus, o);
@@ -86,6 +87,7 @@ struct Rig {
     t.seq = ++twist_seq;
     for (int i = 0; i < 6; ++i) t.v[i] = t.phi[i] = v[i];
     last_twist = Clock::now();
+    last_twist_utime = t.utime;
     lc.publish(channels::kTwist, &t);
   }
   void estop(bool engaged, bool reset) {
@@ -175,15 +177,18 @@ TEST(RuntimeSafety, TwistWatchdogHoldsAfter100msAndResumes) {
   auto ms_after_twist = [&](const Cmd& m) {
     return std::chrono::duration<double, std::milli>(r.state_time.at(m.state_seq) - r.last_twist).count();
   };
-  // Every state more than 100 ms (+ 2 ms of delivery slack) after the last twist is answered
-  // with HOLD, every state well within 100 ms with TRACK.
+  // Every state published more than 100 ms (+ 2 ms of slack) after the last twist is answered
+  // with HOLD; every command the controller made well within 100 ms of the twist's send time
+  // (its own clock at publication, which a delayed delivery of the state on a loaded machine
+  // moves later, so the claim does not depend on that delay) is TRACK.
   for (const auto& m : c) {
     const double dt = ms_after_twist(m);
     if (dt > 102.0) {
       EXPECT_EQ(int(m.mode), int(Cmd::MODE_HOLD)) << dt;
     }
-    if (dt < 95.0) {
-      EXPECT_EQ(int(m.mode), int(Cmd::MODE_TRACK)) << dt;
+    const double decided = double(m.utime - r.last_twist_utime) * 1e-3;
+    if (decided < 95.0) {
+      EXPECT_EQ(int(m.mode), int(Cmd::MODE_TRACK)) << decided;
     }
   }
   EXPECT_LE(ms_after_twist(c[first_hold - 1]), 102.0);
