@@ -149,10 +149,20 @@ def test_psvf_spy_headless_leaves_no_xvfb_or_java(sig):
             return len(tree) >= 4 and tree  # guard shell, xvfb-run, java, Xvfb
         assert wait_for(started, 15.0), _spy_tree(url)
         tree = _spy_tree(url)
+        displays = []
+        for pid in tree:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                args = f.read().split(b"\0")
+            if args[0].endswith(b"Xvfb"):
+                displays.append(args[1].decode().lstrip(":"))
+        assert len(displays) == 1, displays
+        lock = Path(f"/tmp/.X{displays[0]}-lock")
+        assert lock.exists()
         p.send_signal(sig)
         p.wait(timeout=10)
         assert wait_for(lambda: not [pid for pid in tree if _alive(pid)], 5.0), \
             [pid for pid in tree if _alive(pid)]
+        assert wait_for(lambda: not lock.exists(), 3.0), f"{lock} left behind: Xvfb was not shut down cleanly"
     finally:
         if p.poll() is None:
             p.kill()

@@ -24,6 +24,27 @@ def spy_command(url: str | None = None) -> list[str]:
 _GROUP_GUARD = 'trap "trap - TERM; kill -TERM 0" TERM INT HUP; "$@" & wait $!'
 
 
+def _reap_group(pgid: int, grace: float = 3.0) -> None:
+    """Waits up to `grace` s for the members of process group `pgid` to exit after SIGTERM (Xvfb
+    removes its /tmp/.X<n>-lock then), then SIGKILLs what is left."""
+    import signal
+    import time
+
+    deadline = time.monotonic() + grace
+    while True:
+        try:
+            os.killpg(pgid, 0)
+        except (ProcessLookupError, PermissionError):
+            return  # none left
+        if time.monotonic() >= deadline:
+            break
+        time.sleep(0.05)
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
 def main_spy(args) -> int:
     """Runs lcm-spy (under xvfb-run with --headless) and never leaves it behind: the tool runs in
     a process group of its own, which is terminated on Ctrl-C, SIGTERM, when this command exits,
@@ -59,10 +80,7 @@ def main_spy(args) -> int:
     finally:
         for s, h in old.items():
             signal.signal(s, h)
-        try:
-            os.killpg(child.pid, signal.SIGKILL)  # whatever is left of the group
-        except (ProcessLookupError, PermissionError):
-            pass
+        _reap_group(child.pid)
     return 0 if stopped and rc == -signal.SIGTERM else rc
 
 
