@@ -7,6 +7,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
+#include <limits>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -41,11 +43,13 @@ struct Rig {
   std::vector<psvf_lcm::status_t> statuses;
   RobotModel model{robot_urdf_path("wam"), "palm"};
   Eigen::VectorXd q = hal::SimWam::home();
+  Eigen::VectorXd qd = Eigen::VectorXd::Zero(7);  // joint velocities the fake HAL reports
   int64_t seq = 0;
   int64_t twist_seq = 0;
   using Clock = std::chrono::steady_clock;
   std::map<int64_t, Clock::time_point> state_time;  // seq -> when published
   Clock::time_point last_twist;
+  int64_t last_twist_utime = 0;  // its utime (sender's clock, µs)
 
   explicit Rig(WamControlOptions o = {}) {
     node = std::make_unique<WamControlNode>(node_bus, o);
@@ -71,17 +75,19 @@ struct Rig {
     s.seq = ++seq;
     s.num_joints = int(q.size());
     s.position.assign(q.data(), q.data() + q.size());
-    s.velocity.assign(q.size(), 0.0);
+    s.velocity.assign(qd.data(), qd.data() + qd.size());
     s.effort.assign(q.size(), 0.0);
     state_time[s.seq] = Clock::now();
     lc.publish(channels::kWamState, &s);
   }
-  void twist(const std::array<double, 6>& v) {
+  /// A twist stamped `age_us` before now (negative: in the future).
+  void twist(const std::array<double, 6>& v, int64_t age_us = 0) {
     psvf_lcm::twist_cmd_t t{};
-    t.utime = now_utime();
+    t.utime = now_utime() - age_us;
     t.seq = ++twist_seq;
     for (int i = 0; i < 6; ++i) t.v[i] = t.phi[i] = v[i];
     last_twist = Clock::now();
+    last_twist_utime = t.utime;
     lc.publish(channels::kTwist, &t);
   }
   void estop(bool engaged, bool reset) {
@@ -171,15 +177,18 @@ TEST(RuntimeSafety, TwistWatchdogHoldsAfter100msAndResumes) {
   auto ms_after_twist = [&](const Cmd& m) {
     return std::chrono::duration<double, std::milli>(r.state_time.at(m.state_seq) - r.last_twist).count();
   };
-  // Every state more than 100 ms (+ 2 ms of delivery slack) after the last twist is answered
-  // with HOLD, every state well within 100 ms with TRACK.
+  // Every state published more than 100 ms (+ 2 ms of slack) after the last twist is answered
+  // with HOLD; every command the controller made well within 100 ms of the twist's send time
+  // (its own clock at publication, which a delayed delivery of the state on a loaded machine
+  // moves later, so the claim does not depend on that delay) is TRACK.
   for (const auto& m : c) {
     const double dt = ms_after_twist(m);
     if (dt > 102.0) {
       EXPECT_EQ(int(m.mode), int(Cmd::MODE_HOLD)) << dt;
     }
-    if (dt < 95.0) {
-      EXPECT_EQ(int(m.mode), int(Cmd::MODE_TRACK)) << dt;
+    const double decided = double(m.utime - r.last_twist_utime) * 1e-3;
+    if (decided < 95.0) {
+      EXPECT_EQ(int(m.mode), int(Cmd::MODE_TRACK)) << decided;
     }
   }
   EXPECT_LE(ms_after_twist(c[first_hold - 1]), 102.0);
@@ -295,4 +304,171 @@ TEST(RuntimeSafety, JointLimitsAreEnforced) {
   EXPECT_TRUE(r.take().empty());
   r.run_for(300);
   EXPECT_GE(r.counter("drop.WAM_STATE.out_of_range"), 20);
+}
+
+TEST(RuntimeSafety, TorqueLimitsAreEnforced) {
+  Rig r;
+  r.run_for(150, &kForward);
+  ASSERT_TRUE(all_mode(r.take(), Cmd::MODE_TRACK, 10));
+  // The arm reports running at 2.5 x its velocity limits (accepted: within 3 x), and the twists
+  // stop: braking asks τ = g − M q̇ / 6 ms, far beyond the motors. Every command stays within
+  // tau_max, and the clamp is really hit (some joint at exactly ±tau_max).
+  r.qd = r.model.qd_max() * 2.5;
+  r.run_for(250);
+  auto c = r.take();
+  ASSERT_GT(c.size(), 80u);
+  expect_safe(c, r.model);
+  int at_limit = 0;
+  for (const auto& m : c)
+    for (int i = 0; i < m.num_joints; ++i)
+      if (std::abs(m.torque[i]) == r.model.tau_max()[i]) ++at_limit;
+  EXPECT_GT(at_limit, 50);
+  EXPECT_GT(r.counter("limit.torque"), 0);
+}
+
+TEST(RuntimeSafety, JointStateOfTheWrongArmIsDropped) {
+  Rig r;
+  for (int n : {0, 6, 8}) {
+    psvf_lcm::joint_state_t s{};
+    s.utime = now_utime();
+    s.seq = 1;
+    s.num_joints = n;
+    s.position.assign(n, 0.0);
+    s.velocity.assign(n, 0.0);
+    s.effort.assign(n, 0.0);
+    for (int k = 0; k < 10; ++k) r.lc.publish(channels::kWamState, &s);
+  }
+  for (int i = 0; i < 50; ++i) r.lc.handleTimeout(1);
+  EXPECT_TRUE(r.take().empty());  // no command answers a state of another arm
+  r.run_for(300);                 // real states are answered; heartbeats carry the count
+  EXPECT_GT(r.take().size(), 50u);
+  EXPECT_EQ(r.counter("drop.WAM_STATE.out_of_range"), 30);
+}
+
+// A twist's utime is the sender's clock: a replayed or long-delayed twist, or one from the future
+// (corrupt, or a sender whose clock is off), is not a command; one sent 80 ms ago is valid for
+// the 20 ms left of its 100 ms, not for 100 ms from its arrival.
+TEST(RuntimeSafety, StaleAndFutureTwistsAreDropped) {
+  Rig r;
+  const auto stale = [&](int64_t age_us) {
+    auto t0 = Rig::Clock::now();
+    int k = 0;
+    while (Rig::Clock::now() - t0 < std::chrono::milliseconds(150)) {
+      if (k % 15 == 0) r.twist(kForward, age_us);
+      r.state();
+      ++k;
+      auto until = t0 + std::chrono::microseconds(2000 * k);
+      while (Rig::Clock::now() < until) r.lc.handleTimeout(1);
+    }
+  };
+  for (int64_t age : {int64_t(150'000), int64_t(10'000'000), int64_t(-150'000), int64_t(-10'000'000)}) {
+    stale(age);
+    auto c = r.take();
+    ASSERT_GT(c.size(), 40u);
+    EXPECT_TRUE(all_mode(c, Cmd::MODE_HOLD)) << "twist aged " << age << " us was used";
+  }
+  // Extreme utimes (garbage) are no trouble either.
+  for (int64_t u : {std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max(), int64_t(0)}) {
+    psvf_lcm::twist_cmd_t t{};
+    t.utime = u;
+    t.seq = 1;
+    t.v[0] = 0.05;
+    r.lc.publish(channels::kTwist, &t);
+  }
+  r.run_for(300);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_HOLD));
+  EXPECT_EQ(r.counter("drop.PSVF_TWIST.stale"), r.twist_seq + 3);  // every one of them, counted
+
+  // One twist sent 80 ms ago: at most ~20 ms of TRACK (+ slack for a loaded machine), then HOLD.
+  r.twist(kForward, 80'000);
+  r.run_for(100);
+  auto c = r.take();
+  ASSERT_GT(c.size(), 30u);
+  std::size_t track = 0;
+  for (const auto& m : c) track += m.mode == Cmd::MODE_TRACK;
+  EXPECT_LE(track, 15u);  // 20 ms = 10 states; 100 ms from arrival would be ~50
+  EXPECT_EQ(int(c.back().mode), int(Cmd::MODE_HOLD));
+  // A current twist is used at once.
+  r.run_for(100, &kForward);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_TRACK, 5));
+}
+
+TEST(RuntimeSafety, OptionsThatRelaxTheRulesAreRefused) {
+  Bus bus(test_url());
+  auto refused = [&](const std::function<void(WamControlOptions&)>& change, const char* word) {
+    WamControlOptions o;
+    change(o);
+    try {
+      WamControlNode n(bus, o);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  const double nan = std::nan("");
+  EXPECT_TRUE(refused([](auto& o) { o.twist_timeout = 0.5; }, "twist_timeout"));
+  EXPECT_TRUE(refused([&](auto& o) { o.twist_timeout = nan; }, "twist_timeout"));
+  EXPECT_TRUE(refused([](auto& o) { o.twist_timeout = 0.0; }, "twist_timeout"));
+  EXPECT_TRUE(refused([](auto& o) { o.max_twist_age = -1.0; }, "max_twist_age"));
+  EXPECT_TRUE(refused([](auto& o) { o.twist_limits.max_linear = INFINITY; }, "max_linear"));
+  EXPECT_TRUE(refused([](auto& o) { o.twist_limits.max_angular = -1.0; }, "max_angular"));
+  EXPECT_TRUE(refused([](auto& o) { o.workspace_min[1] = o.workspace_max[1] + 0.1; }, "workspace_min[1]"));
+  EXPECT_TRUE(refused([&](auto& o) { o.workspace_max[2] = nan; }, "workspace_min[2]"));
+  EXPECT_TRUE(refused([](auto& o) { o.joint_margin = -0.1; }, "joint_margin"));
+  EXPECT_TRUE(refused([](auto& o) { o.velocity_fraction = 1.5; }, "velocity_fraction"));
+  EXPECT_TRUE(refused([](auto& o) { o.period = 0.0; }, "period"));
+  EXPECT_TRUE(refused([](auto& o) { o.brake_time_constant = 0.001; }, "brake_time_constant"));
+  EXPECT_TRUE(refused([](auto& o) { o.pid_bandwidth_hz = 0.0; }, "pid_bandwidth_hz"));
+  EXPECT_FALSE(refused([](auto& o) { o.twist_timeout = 0.05; }, ""));  // tightening is fine
+  EXPECT_FALSE(refused([](auto& o) { o.max_twist_age = 0.0; }, ""));   // off: hosts without clock sync
+
+  HalOptions h;
+  h.command_timeout = 1.0;  // the device would replay a dead controller's torque for a second
+  EXPECT_THROW(HalNode(bus, nullptr, nullptr, nullptr, h), std::invalid_argument);
+  h = HalOptions{};
+  h.period = -0.002;
+  EXPECT_THROW(HalNode(bus, nullptr, nullptr, nullptr, h), std::invalid_argument);
+}
+
+// The HAL applies only commands that answer its own recent states: a replayed or foreign
+// WAM_COMMAND (valid in every field) is dropped as stale, and never applied as a late command.
+TEST(RuntimeSafety, HalAppliesOnlyAnswersToItsOwnRecentStates) {
+  const std::string url = test_url();
+  Bus bus(url);
+  auto arm = std::make_unique<hal::SimWam>();
+  const Eigen::VectorXd tau_max = arm->limits().tau_max;
+  HalNode node(bus, std::move(arm), nullptr, nullptr, HalOptions{});
+  lcm::LCM lc(url);
+  auto command = [&](int64_t state_seq) {
+    Cmd c{};
+    c.utime = now_utime();
+    c.state_seq = state_seq;
+    c.num_joints = 7;
+    c.torque.assign(7, 0.0);
+    c.torque[0] = tau_max[0];  // a valid, large torque
+    c.position_desired.assign(7, 0.0);
+    c.velocity_desired.assign(7, 0.0);
+    lc.publish(channels::kWamCommand, &c);
+  };
+  auto period = [&](int64_t state_seq_offset, int64_t& seq) {
+    node.tick();
+    ++seq;  // the state just published
+    command(seq + state_seq_offset);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    bus.handle_pending();
+  };
+  int64_t seq = 0;
+  int sent = 0;
+  for (int64_t off : {int64_t(1), int64_t(1000), int64_t(-100), int64_t(-1'000'000)})
+    for (int k = 0; k < 10; ++k, ++sent) period(off, seq);
+  node.tick();
+  EXPECT_EQ(bus.counters().get("drop.WAM_COMMAND.stale"), sent);
+  EXPECT_EQ(bus.counters().get("arm.late_command"), 0);
+  EXPECT_GE(bus.counters().get("arm.hold_watchdog"), 1);
+  // Answers to the current or a recent state are used (late ones too).
+  ++seq;
+  for (int k = 0; k < 10; ++k) period(-1, seq);
+  EXPECT_EQ(bus.counters().get("drop.WAM_COMMAND.stale"), sent);
+  EXPECT_GE(bus.counters().get("arm.late_command"), 9);
 }

@@ -19,18 +19,73 @@ def spy_command(url: str | None = None) -> list[str]:
     return cmd
 
 
+# Runs "$@" in the background and, on SIGTERM/SIGINT/SIGHUP, sends SIGTERM to its whole process
+# group: xvfb-run does not pass a signal on to Xvfb and java, so signalling it alone leaves both.
+_GROUP_GUARD = 'trap "trap - TERM; kill -TERM 0" TERM INT HUP; "$@" & wait $!'
+
+
+def _reap_group(pgid: int, grace: float = 3.0) -> None:
+    """Waits up to `grace` s for the members of process group `pgid` to exit after SIGTERM (Xvfb
+    removes its /tmp/.X<n>-lock then), then SIGKILLs what is left."""
+    import signal
+    import time
+
+    deadline = time.monotonic() + grace
+    while True:
+        try:
+            os.killpg(pgid, 0)
+        except (ProcessLookupError, PermissionError):
+            return  # none left
+        if time.monotonic() >= deadline:
+            break
+        time.sleep(0.05)
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
 def main_spy(args) -> int:
+    """Runs lcm-spy (under xvfb-run with --headless) and never leaves it behind: the tool runs in
+    a process group of its own, which is terminated on Ctrl-C, SIGTERM, when this command exits,
+    and (through PR_SET_PDEATHSIG on the group's guard shell) when this command is killed."""
+    import signal
+
+    from .launch import child_setup_for_this_process
+
     cmd = spy_command(args.lcm_url)
     if args.headless:
         cmd = ["xvfb-run", "-a", *cmd]
     if args.print_command:
         print(" ".join(cmd))
         return 0
-    return subprocess.call(cmd)
+    child = subprocess.Popen(["sh", "-c", _GROUP_GUARD, "psvf-spy", *cmd], start_new_session=True,
+                             preexec_fn=child_setup_for_this_process())
+
+    stopped = []
+
+    def stop(signum=None, frame=None):
+        stopped.append(signum)
+        if child.poll() is None:
+            child.send_signal(signal.SIGTERM)
+
+    old = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+    try:
+        while True:
+            try:
+                rc = child.wait()
+                break
+            except KeyboardInterrupt:
+                stop()
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        _reap_group(child.pid)
+    return 0 if stopped and rc == -signal.SIGTERM else rc
 
 
 def record_command(path: str, url: str | None = None, channels: str | None = None) -> list[str]:
-    cmd = ["lcm-logger", "-f"]
+    cmd = [str(paths.find_lcm_tool("lcm-logger")), "-f"]
     if url:
         cmd.append(f"--lcm-url={url}")
     if channels:
