@@ -217,3 +217,35 @@ def test_bmi_session_follows_the_adaptive_policy_and_resumes(tmp_path):
         runner.run_session(cfg, tmp_path / "cut", PLANT, workers=1, progress=False, impl=IMPL, interrupt_at=(1, 7, 3))
     runner.run_session(cfg, tmp_path / "cut", PLANT, resume=True, workers=1, progress=False, impl=IMPL)
     assert _csv(tmp_path / "cut") == _csv(ref.path)
+
+
+@pytest.mark.parametrize("resume", [False, True])
+def test_ctrl_c_before_the_first_trial_marks_the_session_interrupted(tmp_path, monkeypatch, resume):
+    # Ctrl-C can arrive after the manifest says "running" but before any trial runs (while the
+    # session is being created or resumed): the manifest must still end "interrupted".
+    cfg = small_cfg(**{"session.subjects": 1, "session.trials_per_subject": 2})
+    out = tmp_path / "s"
+    if resume:
+        with pytest.raises(KeyboardInterrupt):
+            runner.run_session(cfg, out, PLANT, workers=1, progress=False, impl=IMPL, interrupt_at=(1, 2, 3))
+        hook = "clean_temporaries"        # the last step of begin_resume, after the manifest is rewritten
+    else:
+        hook = "all_rows"                 # read right after create()
+
+    real, calls = getattr(Session, hook), []
+
+    def ctrl_c(self, *a, **k):            # the first call is interrupted, later ones work
+        calls.append(1)
+        if len(calls) == 1:
+            raise KeyboardInterrupt
+        return real(self, *a, **k)
+
+    with monkeypatch.context() as mp_:
+        mp_.setattr(Session, hook, ctrl_c)
+        with pytest.raises(KeyboardInterrupt):
+            runner.run_session(cfg, out, PLANT, resume=resume, workers=1, progress=False, impl=IMPL)
+        mp_.undo()
+    m = Session(out).manifest()
+    assert m["status"] == "interrupted" and m["runs"][-1]["status"] == "interrupted"
+    runner.run_session(cfg, out, PLANT, resume=True, workers=1, progress=False, impl=IMPL)
+    assert len(read_rows(out / "trials.csv")) == 2 and Session(out).manifest()["status"] == "complete"

@@ -217,12 +217,26 @@ def run_session(cfg: Mapping, out: str, plant: str | None = None, resume: bool =
     \\param workers       processes (default: the number of CPUs, at most the subjects); 1 runs in-process
     \\param interrupt_at  (subject, trial, step): injected interruption, in-process only (tests)
     """
-    from tqdm import tqdm
-
     plant = plant or default_plant()
     session = Session(out)
     n_subj = cfg["session"]["subjects"]
     subjects = make_subjects(n_subj, cfg["session"]["seed"])
+    try:
+        return _run_session(cfg, session, subjects, plant, resume, workers, progress, impl, interrupt_at)
+    except KeyboardInterrupt:
+        # Ctrl-C at any moment after the manifest says "running" (also between writing it and the
+        # first trial) leaves a session marked interrupted, with trials.csv rebuilt.
+        if session.exists() and session.manifest().get("status") == "running":
+            session.merge_trials()
+            session.mark("interrupted")
+        raise
+
+
+def _run_session(cfg, session, subjects, plant, resume, workers, progress, impl, interrupt_at) -> Session:
+    from tqdm import tqdm
+
+    out = session.path
+    n_subj = cfg["session"]["subjects"]
     if resume and session.exists():
         m = session.manifest()
         if m["config"] != cfg:
@@ -267,12 +281,8 @@ def run_session(cfg: Mapping, out: str, plant: str | None = None, resume: bool =
                         session.merge_trials()
                         last_merge = time.monotonic()
                 res.get()   # re-raises a worker's exception
-    except KeyboardInterrupt:
+    finally:
         bar.close()
-        session.merge_trials()
-        session.mark("interrupted")
-        raise
-    bar.close()
     rows = session.merge_trials()
     session.mark("complete" if len(rows) == total else "incomplete")
     return session
