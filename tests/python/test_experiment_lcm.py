@@ -45,3 +45,27 @@ def test_short_lcm_session_completes_and_its_log_decodes(tmp_path):
         assert np.isclose(axes, u, rtol=0, atol=1e-12).all(axis=1).any()
     twists = [e.msg for e in events if e.channel == "PSVF_TWIST" and e.msg.trial_id == 1001]
     assert len(twists) >= 5
+
+
+def test_ctrl_c_while_resuming_marks_the_session_interrupted(tmp_path, monkeypatch):
+    # Ctrl-C between begin_resume() rewriting the manifest as "running" and the first trial
+    # (before the runtime is started) must leave the session marked interrupted.
+    cfg = config.load_config(overrides={"session.subjects": 1, "session.trials_per_subject": 2})
+    out = tmp_path / "s"
+    s = Session(out)
+    s.create(cfg, "lcm", [], {"lcm_logs": []})
+    s.mark("interrupted")
+    real, calls = Session.clean_temporaries, []
+
+    def ctrl_c(self):
+        calls.append(1)
+        if len(calls) == 1:
+            raise KeyboardInterrupt
+        return real(self)
+
+    monkeypatch.setattr(Session, "clean_temporaries", ctrl_c)
+    with pytest.raises(KeyboardInterrupt):
+        lcm_backend.run_session(cfg, str(out), resume=True, progress=False, url="udpm://239.255.76.67:7999?ttl=0")
+    m = s.manifest()
+    assert calls and m["status"] == "interrupted" and [r["status"] for r in m["runs"]] == ["interrupted"] * 2
+    assert (out / "trials.csv").exists()

@@ -302,16 +302,30 @@ def _wait_healthy(launcher, pipe: LcmPipeline) -> None:
 
 def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = True, url: str | None = None) -> None:
     """Runs (or resumes) a session on the distributed runtime in real time."""
-    from tqdm import tqdm
-
-    from psvf.experiment.runner import run_subject
     from psvf.experiment.session import Session
     from psvf.runtime import paths
-    from psvf.runtime.launch import Launcher
-    from psvf.subjects import make_subjects
 
     url = url or os.environ.get("PSVF_LCM_URL", paths.DEFAULT_URL)
     session = Session(out, durable=True)
+    try:
+        _run_session(cfg, session, resume, progress, url)
+    except KeyboardInterrupt:
+        # Ctrl-C at any moment after the manifest says "running" (also before the first trial)
+        # leaves a session marked interrupted, with trials.csv rebuilt.
+        if session.exists() and session.manifest().get("status") == "running":
+            session.merge_trials()
+            session.mark("interrupted")
+        raise
+
+
+def _run_session(cfg: Mapping, session, resume: bool, progress: bool, url: str) -> None:
+    from tqdm import tqdm
+
+    from psvf.experiment.runner import run_subject
+    from psvf.runtime.launch import Launcher
+    from psvf.subjects import make_subjects
+
+    out = str(session.path)
     n_subj = cfg["session"]["subjects"]
     if resume and session.exists():
         if session.manifest()["config"] != cfg:
@@ -341,10 +355,6 @@ def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = T
         _wait_healthy(launcher, pipe)
         for s in range(1, n_subj + 1):
             run_subject(cfg, out, s, "runtime", _Q(), pipeline=pipe)
-    except KeyboardInterrupt:
-        session.merge_trials()
-        session.mark("interrupted")
-        raise
     finally:
         bar.close()
         launcher.stop()
