@@ -142,3 +142,28 @@ def test_operator_rotation_error_matches_scipy():
         np.testing.assert_allclose(_rotvec_between(a, b), ref, atol=1e-12)
         np.testing.assert_allclose(_rotvec_between(a, -b), ref, atol=1e-12)
     np.testing.assert_allclose(_rotvec_between(a, a), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["gamepad", "bmi"])
+def test_the_subjects_input_does_not_depend_on_the_fixture(mode):
+    # The operator sees only the palm pose: fed the same poses, its input is the same whatever the
+    # trial's c_τ and whatever fixture vectors (boundary points/orientations) the trial uses.
+    from psvf.experiment.runner import make_policy
+    from psvf.subjects import make_subjects
+    cfg = config.load_config(overrides={"session.mode": mode})
+    params = make_subjects(9, cfg["session"]["seed"])[4]
+    m = protocol.input_map(cfg)
+    base = protocol.make_trial(cfg, 5, 12, 0.2)
+    rng = np.random.default_rng(1)
+    other = protocol.TrialSpec(5, 12, 1.0, base.timeout, base.combination,
+                               rng.normal(size=(7, 3)), Rotation.random(3, random_state=rng).as_quat(),
+                               base.region_radius, base.region_angle)
+    a, b = make_policy(cfg, params, base, m), make_policy(cfg, params, other, m)
+    c = base.combination
+    poses = [(c.start_position + 0.01 * k * np.array([1.0, 0.5, -0.2]),
+              (Rotation.from_rotvec([0, 0, 0.02 * k]) * Rotation.from_quat(c.start_quat)).as_quat())
+             for k in range(40)]
+    ua = np.array([a(p, q) for p, q in poses])
+    ub = np.array([b(p, q) for p, q in poses])
+    np.testing.assert_array_equal(ua, ub)
+    assert np.abs(ua).max() > 0.1 and np.all(np.abs(ua) <= 1.0)   # it does act
