@@ -210,6 +210,14 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
                  f"{_fmt_lv(summ['trans_dev']['mean'][lv], 100, 'cm')} | "
                  f"{_fmt_lv(summ['rot_dev']['mean'][lv], 180 / np.pi, 'deg')} |")
     L.append("")
+    # Means over subjects compare levels only when every level holds the same subjects (an
+    # interrupted session, or a subject without unassisted trials, breaks that).
+    full = [s for s in summ["subjects"] if all(lv in summ["table"][s] for lv in levels)]
+    comparable = len(full) == len(summ["subjects"])
+    if not comparable:
+        L.append(f"**Not comparable across levels:** only {len(full)} of {len(summ['subjects'])} subjects have "
+                 "trials at every level (the session is incomplete), so the level means above average over "
+                 "different subjects.\n")
     L.append(f"## Subjects with significant improvement over no assistance (p < {st['alpha']})\n")
     L.append(f"Test: {summ['test']}, per subject, on the per-trial deviations of each level vs the "
              "unassisted trials.\n")
@@ -228,16 +236,21 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
     L.append("## Qualitative comparison with the paper\n")
     L.append("| question | paper | this run |")
     L.append("|---|---|---|")
+    def verdict(v):
+        if not comparable:
+            return "not comparable (levels cover different subjects)"
+        return "yes" if falls(v) else "not monotonically"
     L.append(f"| does translational error fall as assistance rises (none → high)? | yes | "
-             f"{'yes' if falls(t_means) else 'not monotonically'} "
+             f"{verdict(t_means)} "
              f"({' → '.join(f'{x * 100:.1f}' for x in t_means)} cm) |")
     L.append(f"| does rotational error fall as assistance rises? | yes | "
-             f"{'yes' if falls(r_means) else 'not monotonically'} "
+             f"{verdict(r_means)} "
              f"({' → '.join(f'{np.degrees(x):.1f}' for x in r_means)} deg) |")
     t, r = summ["trans_dev"]["significant"], summ["rot_dev"]["significant"]
     L.append(f"| do more subjects improve significantly at higher assistance? | yes (0 → 5 → 10 of 10 translational, "
              f"1 → 4 → 7 rotational) | {t['low']} → {t['medium']} → {t['high']} translational, "
-             f"{r['low']} → {r['medium']} → {r['high']} rotational (of {len(summ['subjects'])}) |")
+             f"{r['low']} → {r['medium']} → {r['high']} rotational (of "
+             f"{'/'.join(str(summ['trans_dev']['tested'][lv]) for lv in reversed(st['levels']))} tested) |")
     L.append("")
     L.append("## Figures\n")
     L.append(f"![translational error vs c_τ](figures/{f8.name})\n")
