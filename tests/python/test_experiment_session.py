@@ -64,6 +64,8 @@ def test_resume_after_interruption_mid_trial_matches_uninterrupted(tmp_path):
             np.testing.assert_array_equal(a[k], b[k])
     m = s.manifest()
     assert m["status"] == "complete" and [r["resumed"] for r in m["runs"]] == [False, True]
+    # each run records the software it ran with (it may change between a run and its resume)
+    assert all(r["software"]["psvf"] == m["software"]["psvf"] and "numpy" in r["software"] for r in m["runs"])
     # resuming a complete session runs nothing and changes nothing
     runner.run_session(cfg, out, PLANT, resume=True, workers=1, progress=False, impl=IMPL)
     assert _csv(out) == _csv(ref.path)

@@ -137,7 +137,7 @@ class Session:
         (self.path / "samples").mkdir(exist_ok=True)
         m = {"config": cfg, "seed": cfg["session"]["seed"], "backend": backend, "subjects": subjects,
              "software": software_version(), "started": _now(), "finished": None, "status": "running",
-             "runs": [{"started": _now(), "resumed": False}]}
+             "runs": [{"started": _now(), "resumed": False, "software": software_version()}]}
         m.update(extra or {})
         self.write_manifest(m)
         return m
@@ -156,7 +156,8 @@ class Session:
     def begin_resume(self) -> dict:
         m = self.manifest()
         m["status"] = "running"
-        m.setdefault("runs", []).append({"started": _now(), "resumed": True})
+        # the software may have changed since the session began: record what this run uses
+        m.setdefault("runs", []).append({"started": _now(), "resumed": True, "software": software_version()})
         self.write_manifest(m)
         self.clean_temporaries()
         return m
