@@ -13,78 +13,14 @@
 
 #include "psvf/grasp_sim.hpp"
 
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-}
-
-namespace {
-std::atomic<long> g_count{0};
-std::atomic<bool> g_on{false};
-inline void tick() {
-  if (g_on.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
-}
-void* alloc_or_throw(std::size_t size) {
-  tick();
-  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t size) {
-  tick();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  tick();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) {
-  tick();
-  return __libc_realloc(p, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  tick();
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  tick();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  tick();
-  void* p = __libc_memalign(alignment, size);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}  // extern "C"
-
-void* operator new(std::size_t size) { return alloc_or_throw(size); }
-void* operator new[](std::size_t size) { return alloc_or_throw(size); }
-void* operator new(std::size_t size, std::align_val_t al) {
-  tick();
-  if (void* p = __libc_memalign(static_cast<std::size_t>(al), size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "alloc_counter.hpp"
 
 namespace {
 
 long count_during(const std::function<void()>& f) {
-  g_count = 0;
-  g_on = true;
+  AllocationCounter counter;
   f();
-  g_on = false;
-  return g_count.load();
+  return counter.count();
 }
 
 TEST(GraspAlloc, CounterSeesEigenAndStdAllocations) {

@@ -13,78 +13,10 @@
 #include "psvf/target_positioner.hpp"
 #include "robot_test_util.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(a, n);
-}
-void* memalign(std::size_t a, std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, std::size_t a, std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  *out = __libc_memalign(a, n);
-  return *out ? 0 : 12;  // ENOMEM
-}
-void free(void* p) { __libc_free(p); }
-}
-
-// operator new counts itself and then allocates with __libc_malloc, so each allocation counts once.
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, std::align_val_t al) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t a = static_cast<std::size_t>(al);
-  if (void* p = __libc_memalign(a, n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t al) { return operator new(n, al); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#include "alloc_counter.hpp"
 
 namespace {
-struct Count {
-  Count() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~Count() { g_counting = false; }
-  long n() const { return g_allocations.load(); }
-};
+using Count = AllocationCounter;
 }  // namespace
 
 using namespace psvf;
@@ -98,10 +30,10 @@ TEST(RobotNoAlloc, CounterSeesNewAndMalloc) {
     Count c;
     g_sink = new std::vector<double>(16);  // operator new twice (the vector and its buffer)
     delete g_sink;
-    after_new = c.n();
+    after_new = c.count();
     Eigen::VectorXd v(32);  // Eigen's aligned_malloc -> malloc
     g_raw = v.data();
-    after_eigen = c.n();
+    after_eigen = c.count();
   }
   EXPECT_EQ(after_new, 2);
   EXPECT_EQ(after_eigen, 3);
@@ -142,7 +74,7 @@ TEST(RobotNoAlloc, WamControlTickDoesNotAllocate) {
       sim.step(tau);
       sim.step(tau);
     }
-    EXPECT_EQ(c.n(), 0);
+    EXPECT_EQ(c.count(), 0);
   }
 }
 
@@ -165,6 +97,6 @@ TEST(RobotNoAlloc, ShortChainAndDensoTicksDoNotAllocate) {
       solver.solve(v, q, qd);
       pos.step();
     }
-    EXPECT_EQ(c.n(), 0);
+    EXPECT_EQ(c.count(), 0);
   }
 }
