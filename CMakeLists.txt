@@ -59,3 +59,6 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/psvfConfigVersion.c
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/psvfConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/psvfConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/psvf COMPONENT dev)
 install(DIRECTORY cpp/include/psvf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+
+# Files the Python package reads at run time (found by psvf._resources.shipped_file).
+install(DIRECTORY configs data DESTINATION psvf/share COMPONENT python)

@@ -10,6 +10,8 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
+from .._resources import shipped_file
+
 __all__ = ["DEFAULT_CONFIG", "load_config", "validate", "deep_merge", "repo_root"]
 
 
@@ -18,7 +20,7 @@ def repo_root() -> Path:
     return Path(__file__).resolve().parents[3]
 
 
-DEFAULT_CONFIG = repo_root() / "configs" / "experiment" / "default.toml"
+DEFAULT_CONFIG = shipped_file("configs/experiment/default.toml")
 
 
 def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict:

@@ -10,12 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .._resources import shipped_file
+
 #: The repository root (this file is python/psvf/grasp/config.py).
 REPO_ROOT = Path(__file__).resolve().parents[3]
 #: The configuration shipped with the project.
-DEFAULT_CONFIG = REPO_ROOT / "configs" / "grasp" / "mug.toml"
+DEFAULT_CONFIG = shipped_file("configs/grasp/mug.toml")
 #: The shipped grasp set (written by ``python -m psvf.grasp.generator``).
-DEFAULT_GRASP_SET = REPO_ROOT / "data" / "grasp" / "mug_grasps.txt"
+DEFAULT_GRASP_SET = shipped_file("data/grasp/mug_grasps.txt")
 
 
 @dataclass(frozen=True)
