@@ -8,8 +8,6 @@
 #include <string>
 #include <vector>
 
-#include <kdl/chaindynparam.hpp>
-#include <kdl/jntspaceinertiamatrix.hpp>
 
 namespace psvf {
 namespace {
@@ -85,12 +83,15 @@ JointPid::JointPid(const RobotModel& model, const JointPidGains& gains, const Jo
       kzero_(model.n_joints()),
       kout_(model.n_joints()),
       wrenches_(model.chain().getNrOfSegments(), KDL::Wrench::Zero()),
+      dyn_(model.chain(), KDL::Vector(options.gravity.x(), options.gravity.y(), options.gravity.z())),
       q_ref_(Eigen::VectorXd::Zero(model.n_joints())),
       qd_ref_(Eigen::VectorXd::Zero(model.n_joints())),
       qdd_ref_(Eigen::VectorXd::Zero(model.n_joints())),
       integral_(Eigen::VectorXd::Zero(model.n_joints())),
       g_(Eigen::VectorXd::Zero(model.n_joints())),
       saturated_(Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(model.n_joints(), false)) {
+  mass_.resize(model.n_joints());
+  mass_.data.setZero();
   if (!(std::isfinite(opt_.dt) && opt_.dt > 0.0)) {
     throw std::invalid_argument("JointPid: dt must be > 0 s, got " + std::to_string(opt_.dt));
   }
@@ -107,7 +108,67 @@ JointPid::JointPid(const RobotModel& model, const JointPidGains& gains, const Jo
     throw std::invalid_argument("JointPid: max_tracking_error must be > 0 rad, got " +
                                 std::to_string(opt_.max_tracking_error));
   }
+  if (!(std::isfinite(opt_.scheduled_bandwidth_hz) && opt_.scheduled_bandwidth_hz >= 0.0)) {
+    throw std::invalid_argument("JointPid: scheduled_bandwidth_hz must be >= 0 Hz (0 = off), got " +
+                                std::to_string(opt_.scheduled_bandwidth_hz));
+  }
+  if (!(std::isfinite(opt_.scheduled_damping_ratio) && opt_.scheduled_damping_ratio > 0.0)) {
+    throw std::invalid_argument("JointPid: scheduled_damping_ratio must be > 0, got " +
+                                std::to_string(opt_.scheduled_damping_ratio));
+  }
   set_gains(gains);
+}
+
+bool JointPid::schedule(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  kq_.data = q;
+  if (dyn_.JntToMass(kq_, mass_) < 0) return false;
+  mass_.data.diagonal() += model_.armature();  // reflected rotor inertia, as ArmSim has it
+  if (opt_.scheduled_bandwidth_hz <= 0.0) return true;
+  const double w = 2.0 * M_PI * opt_.scheduled_bandwidth_hz;
+  const double zeta = opt_.scheduled_damping_ratio;
+  for (int i = 0; i < n_; ++i) {
+    const double I = mass_.data(i, i);
+    if (!(std::isfinite(I) && I > 0.0)) return true;  // keep the previous gains
+  }
+  for (int i = 0; i < n_; ++i) {
+    const double I = mass_.data(i, i);
+    gains_.kp(i) = I * (w * w);
+    gains_.kd(i) = I * (2.0 * zeta * w);
+    gains_.ki(i) = gains_.kp(i) * (w / 10.0);
+  }
+  return true;
+}
+
+Status JointPid::hold(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (q.size() != n_) return Status::kBadShape;
+  if (!q.allFinite()) return Status::kNonFinite;
+  q_ref_ = q.cwiseMax(model_.q_min()).cwiseMin(model_.q_max());
+  qd_ref_.setZero();
+  qdd_ref_.setZero();
+  integral_.setZero();
+  started_ = true;
+  return Status::kOk;
+}
+
+Status JointPid::brake(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                       double T, Eigen::Ref<Eigen::VectorXd> tau) noexcept {
+  if (tau.size() != n_) return Status::kBadShape;
+  tau.setZero();
+  if (q.size() != n_ || qd.size() != n_) return Status::kBadShape;
+  if (!q.allFinite() || !qd.allFinite() || !(std::isfinite(T) && T > 0.0)) return Status::kNonFinite;
+  schedule(q);
+  kq_.data = q;
+  rne_gravity_.CartToJnt(kq_, kzero_, kzero_, wrenches_, kout_);
+  g_ = kout_.data;
+  tau.noalias() = mass_.data * qd;
+  tau = g_ - tau / T;
+  const Eigen::VectorXd& tmax = model_.tau_max();
+  for (int i = 0; i < n_; ++i) {
+    saturated_(i) = std::abs(tau(i)) > tmax(i);
+    tau(i) = std::clamp(tau(i), -tmax(i), tmax(i));
+  }
+  hold(q);
+  return Status::kOk;
 }
 
 void JointPid::set_gains(const JointPidGains& gains) {
@@ -151,6 +212,7 @@ Status JointPid::update(const Eigen::Ref<const Eigen::VectorXd>& qd_cmd, const E
     integral_.setZero();
     started_ = true;
   }
+  if (opt_.scheduled_bandwidth_hz > 0.0) schedule(q);
   const double dt = opt_.dt;
   const double alpha = dt / (opt_.reference_time_constant + dt);
   const Eigen::VectorXd& qmin = model_.q_min();

@@ -168,3 +168,40 @@ TEST(RobotNoAlloc, ShortChainAndDensoTicksDoNotAllocate) {
     EXPECT_EQ(c.n(), 0);
   }
 }
+
+TEST(RobotNoAlloc, ScheduledGainsLimitsAndBrakeDoNotAllocate) {
+  // The distributed controller's configuration: gains rescheduled from M(q) every tick, extra joint
+  // limits, and the brake.
+  RobotModel model(robot_urdf_path("wam"));
+  JointPidOptions po;
+  po.scheduled_bandwidth_hz = 4.0;
+  CartesianLimitOptions lim;
+  lim.enabled = true;
+  lim.velocity_fraction = 0.8;
+  TwistSolverOptions so;
+  so.velocity_fraction = 0.8;
+  CartesianVelocityController ctl(model, JointPidGains::from_model(model, 4.0), "", so, po, lim);
+  ArmSim sim(model, 0.001);
+  Eigen::VectorXd q = test::wam_ready(), qd = Eigen::VectorXd::Zero(7), tau(7);
+  sim.set_state(q, qd);
+  Eigen::Matrix<double, 6, 1> v;
+  v << 0.05, -0.04, 0.03, 0.1, -0.15, 0.2;
+  Eigen::VectorXd q_lim = q;
+  q_lim(3) = model.q_max()(3) - 0.01;  // in the joint margin
+  const Eigen::Matrix<double, 6, 1> v100 = 100.0 * v;
+  {
+    Count c;
+    for (int k = 0; k < 200; ++k) {
+      if (k % 40 < 30) {
+        ctl.update(v, sim.q(), sim.qd(), tau);
+      } else {
+        ctl.brake(sim.q(), sim.qd(), 0.006, tau);
+      }
+      ctl.update(v100, q_lim, sim.qd(), tau);
+      ctl.hold(sim.q());
+      sim.step(tau);
+      sim.step(tau);
+    }
+    EXPECT_EQ(c.n(), 0);
+  }
+}

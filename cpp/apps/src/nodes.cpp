@@ -1,5 +1,6 @@
 #include "psvf/bus/nodes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -274,33 +275,32 @@ void HalNode::run(double max_seconds) {
 
 // ====================================================================== WAM control
 
+WamControlNode::ControllerConfig WamControlNode::controller_config(const RobotModel& model,
+                                                                  const WamControlOptions& o) {
+  ControllerConfig c;
+  c.gains = JointPidGains::from_model(model, o.pid_bandwidth_hz);
+  c.solver.velocity_fraction = o.velocity_fraction;
+  c.pid.dt = o.period;
+  c.pid.scheduled_bandwidth_hz = o.pid_bandwidth_hz;  // kp, kd, ki from M(q) every tick
+  c.limits.enabled = true;
+  c.limits.joint_margin = o.joint_margin;
+  c.limits.velocity_fraction = o.velocity_fraction;
+  return c;
+}
+
 WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
     : bus_(bus), opt_(std::move(options)), status_(bus, opt_.process) {
   check_wam_control_options(opt_);
   model_ = std::make_unique<RobotModel>(robot_urdf_path(opt_.robot), opt_.frame);
   kin_ = std::make_unique<Kinematics>(*model_);
   palm_index_ = model_->frame_index(opt_.frame);
-  TwistSolverOptions so;
-  so.velocity_fraction = opt_.velocity_fraction;
-  solver_ = std::make_unique<TwistSolver>(*model_, opt_.frame, so);
-  gains_ = JointPidGains::from_model(*model_, opt_.pid_bandwidth_hz);
-  JointPidOptions po;
-  po.dt = opt_.period;
-  pid_ = std::make_unique<JointPid>(*model_, gains_, po);
+  const ControllerConfig cc = controller_config(*model_, opt_);
+  ctrl_ = std::make_unique<CartesianVelocityController>(*model_, cc.gains, opt_.frame, cc.solver, cc.pid, cc.limits);
   n_ = model_->n_joints();
-  dyn_ = std::make_unique<KDL::ChainDynParam>(model_->chain(), KDL::Vector(0, 0, -9.81));
-  kq_.resize(n_);
-  mass_.resize(n_);
-  gravity_.setZero(n_);
-  diag_.setZero(n_);
   q_.setZero(n_);
   qd_.setZero(n_);
-  qd_cmd_.setZero(n_);
   tau_.setZero(n_);
   twist_.setZero(6);
-  lo_ = model_->q_min().array() + opt_.joint_margin;
-  hi_ = model_->q_max().array() - opt_.joint_margin;
-  vmax_ = model_->qd_max() * opt_.velocity_fraction;
   cmd_.num_joints = n_;
   cmd_.torque.resize(n_);
   cmd_.position_desired.resize(n_);
@@ -384,7 +384,7 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
   if (mode == psvf_lcm::joint_command_t::MODE_TRACK) braking_ = false;
   if (braking_ && qd_.cwiseAbs().maxCoeff() < 0.01) {
     braking_ = false;  // at rest: hold here
-    pid_->reset(q_);
+    ctrl_->hold(q_);
   }
   mode_ = mode;
 
@@ -399,53 +399,21 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
       }
     }
   }
-  if (solver_->solve(twist_, q_, qd_cmd_) != Status::kOk) qd_cmd_.setZero();
-  // Joint velocity limits (direction kept) and position margins.
-  double scale = 1.0;
-  for (int i = 0; i < n_; ++i)
-    if (std::abs(qd_cmd_[i]) > vmax_[i]) scale = std::min(scale, vmax_[i] / std::abs(qd_cmd_[i]));
-  if (scale < 1.0) {
-    qd_cmd_ *= scale;
-    bus_.counters().add("limit.joint_velocity");
-  }
-  for (int i = 0; i < n_; ++i) {
-    if ((q_[i] <= lo_[i] && qd_cmd_[i] < 0.0) || (q_[i] >= hi_[i] && qd_cmd_[i] > 0.0)) {
-      qd_cmd_[i] = 0.0;
-      bus_.counters().add("limit.joint_position");
-    }
-  }
-  for (int i = 0; i < n_; ++i) kq_(i) = q_[i];
-  dyn_->JntToMass(kq_, mass_);
-  mass_.data.diagonal() += model_->armature();  // reflected rotor inertia, as ArmSim has it
-  {
-    const double w = 2.0 * M_PI * opt_.pid_bandwidth_hz;
-    diag_ = mass_.data.diagonal();  // preallocated (n): no heap in the tick
-    if (diag_.allFinite() && diag_.minCoeff() > 0.0) {
-      gains_.kp = diag_ * (w * w);
-      gains_.kd = diag_ * (2.0 * w);
-      gains_.ki = gains_.kp * (w / 10.0);
-      pid_->set_gains(gains_);
-    }
-  }
+  // The control law is CartesianVelocityController's: twist solver, joint velocity limit and
+  // margins, inertia-scheduled PID (tracking) or its brake (stopping).
   if (braking_) {
-    // Brake: τ = g(q) − M(q) q̇ / T, joint velocities decaying with time constant T; the PID's
-    // setpoint follows the arm so the hold starts where it comes to rest.
-    pid_->gravity_torque(q_, gravity_);
-    tau_.noalias() = gravity_ - mass_.data * qd_ / opt_.brake_time_constant;
-    pid_->reset(q_);
+    ctrl_->brake(q_, qd_, opt_.brake_time_constant, tau_);
   } else {
-    pid_->update(qd_cmd_, q_, qd_, tau_);
+    ctrl_->update(twist_, q_, qd_, tau_);
+    if (ctrl_->velocity_limited()) bus_.counters().add("limit.joint_velocity");
+    if (ctrl_->position_limited()) bus_.counters().add("limit.joint_position");
   }
+  if (ctrl_->pid().saturated().any()) bus_.counters().add("limit.torque");
   const Eigen::VectorXd& tau_max = model_->tau_max();
-  for (int i = 0; i < n_; ++i) {
-    if (std::abs(tau_[i]) > tau_max[i]) {
-      tau_[i] = std::copysign(tau_max[i], tau_[i]);
-      bus_.counters().add("limit.torque");
-    }
-  }
+  for (int i = 0; i < n_; ++i) tau_[i] = std::clamp(tau_[i], -tau_max[i], tau_max[i]);  // (already clipped)
   if (!all_finite(tau_)) {  // never send a non-finite command; the HAL's watchdog holds
     bus_.counters().add("fault.non_finite_output");
-    pid_->reset(q_);
+    ctrl_->hold(q_);
     return Reject::kNone;
   }
 
@@ -456,8 +424,8 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
   cmd_.mode = mode;
   cmd_.twist_seq = mode == psvf_lcm::joint_command_t::MODE_TRACK ? twist_seq_ : -1;
   cmd_.twist_utime = mode == psvf_lcm::joint_command_t::MODE_TRACK ? twist_utime_ : 0;
-  const Eigen::VectorXd& sp = pid_->setpoint();
-  const Eigen::VectorXd& vr = pid_->velocity_setpoint();
+  const Eigen::VectorXd& sp = ctrl_->pid().setpoint();
+  const Eigen::VectorXd& vr = ctrl_->pid().velocity_setpoint();
   for (int i = 0; i < n_; ++i) {
     cmd_.torque[i] = tau_[i];
     cmd_.position_desired[i] = std::isfinite(sp[i]) ? sp[i] : q_[i];

@@ -4,8 +4,11 @@
 /// torque limits and model-based gravity compensation plus inverse-dynamics feedforward (KDL recursive
 /// Newton–Euler).
 #include <Eigen/Core>
+#include <kdl/chaindynparam.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/jntarray.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
+
 
 #include "psvf/robot_model.hpp"
 #include "psvf/status.hpp"
@@ -46,6 +49,13 @@ struct JointPidOptions {
   double reference_time_constant = 0.01;
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);  ///< base frame, m/s²
   double max_tracking_error = 0.3;   ///< largest |q_ref − q| kept, rad
+  /// Inertia-scheduled gains (0: off, the gains stay as given). When > 0, ω = 2π·this (Hz) and every
+  /// update()/brake() first recomputes, from the diagonal of M(q) plus armature (I_i, kg·m²),
+  /// kp = I_i ω², kd = 2 ζ I_i ω, ki = kp ω / 10 (i_limit kept), so each joint keeps this bandwidth at
+  /// every pose; computed in place, without allocation or validation. If some I_i is not finite and
+  /// > 0 the previous gains are kept. The distributed controller (psvf-wam-control) turns this on.
+  double scheduled_bandwidth_hz = 0.0;
+  double scheduled_damping_ratio = 1.0;  ///< ζ of the scheduled gains (> 0)
 };
 
 /// Joint PID at a fixed rate (the WAM's own loop runs at 500 Hz). Each update():
@@ -77,6 +87,20 @@ class JointPid {
   Status update(const Eigen::Ref<const Eigen::VectorXd>& qd_cmd, const Eigen::Ref<const Eigen::VectorXd>& q,
                 const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::VectorXd> tau) noexcept;
 
+  /// Braking law: τ = g(q) − (M(q) + armature) q̇ / T, clipped to ±tau_max (saturated() set), so the
+  /// joint velocities decay with time constant T; the setpoint is then held at q (hold()).
+  /// Reschedules the gains first if scheduled_bandwidth_hz > 0. \param T time constant, s (> 0).
+  /// \return kOk; kBadShape / kNonFinite (bad q, qd or T: tau = 0). Never allocates or throws.
+  Status brake(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd, double T,
+               Eigen::Ref<Eigen::VectorXd> tau) noexcept;
+
+  /// Holds the pose q as reset() does (setpoint = q clipped to the limits, reference and integral
+  /// cleared), without validation: returns kBadShape / kNonFinite instead of throwing (state kept).
+  Status hold(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+
+  /// Joint-space inertia M(q) + diag(armature) (n×n), kg·m², of the last scheduled update or brake().
+  const Eigen::MatrixXd& mass_matrix() const noexcept { return mass_.data; }
+
   /// Gravity torques g(q) (n), N·m, written to `g`. \return kBadShape / kNonFinite as update().
   Status gravity_torque(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> g) noexcept;
 
@@ -93,7 +117,8 @@ class JointPid {
   /// Whether each joint's torque was clipped at the last update.
   const Eigen::Array<bool, Eigen::Dynamic, 1>& saturated() const noexcept { return saturated_; }
   const JointPidGains& gains() const noexcept { return gains_; }
-  /// Replaces the gains (same validation as the constructor).
+  /// Replaces the gains (same validation as the constructor; may throw: not for the per-tick path,
+  /// where scheduled_bandwidth_hz does the rescheduling).
   void set_gains(const JointPidGains& gains);
   double dt() const noexcept { return opt_.dt; }
   const JointPidOptions& options() const noexcept { return opt_; }
@@ -109,6 +134,9 @@ class JointPid {
   KDL::ChainIdSolver_RNE rne_gravity_;  // always with gravity, for gravity_torque()
   KDL::JntArray kq_, kqd_, kqdd_, kzero_, kout_;
   KDL::Wrenches wrenches_;
+  KDL::ChainDynParam dyn_;  // for M(q) (scheduled gains, brake())
+  KDL::JntSpaceInertiaMatrix mass_;
+  bool schedule(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;  // M(q) → mass_ (+ gains)
   Eigen::VectorXd q_ref_, qd_ref_, qdd_ref_, integral_, g_;
   Eigen::Array<bool, Eigen::Dynamic, 1> saturated_;
 };

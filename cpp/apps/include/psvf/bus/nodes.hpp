@@ -11,12 +11,9 @@
 #include <string>
 #include <vector>
 
-#include <kdl/chaindynparam.hpp>
-#include <kdl/jntarray.hpp>
-#include <kdl/jntspaceinertiamatrix.hpp>
-
 #include "psvf/bus/bus.hpp"
 #include "psvf/bus/validate.hpp"
+#include "psvf/cartesian_velocity_controller.hpp"
 #include "psvf/hal/arm.hpp"
 #include "psvf/hal/corner_mapping.hpp"
 #include "psvf/hal/input_device.hpp"
@@ -117,17 +114,26 @@ struct WamControlOptions {
   std::string process = "psvf-wam-control";
 };
 
-/// Twist → joint velocity (TwistSolver) → joint PID with gravity compensation and
-/// feedforward (JointPid), one command per received joint state.
-///
-/// The PID gains are rescheduled every tick from the diagonal of the joint-space inertia M(q)
-/// (plus armature), so each joint keeps the configured bandwidth at every pose. Stopping (twist
-/// timeout, e-stop) brakes with τ = g(q) − M(q) q̇ / T, then holds where the arm came to rest.
+/// A thin wrapper around psvf::CartesianVelocityController (the class the in-process pipeline
+/// runs), one command per received joint state. The controller is built with (see controller_config()):
+/// JointPidGains::from_model(pid_bandwidth_hz), JointPidOptions{dt = period,
+/// scheduled_bandwidth_hz = pid_bandwidth_hz} (gains rescheduled every tick from the diagonal of
+/// M(q) plus armature), TwistSolverOptions{velocity_fraction} and CartesianLimitOptions{enabled,
+/// joint_margin, velocity_fraction}. Stopping (twist timeout, e-stop) uses its brake() —
+/// τ = g(q) − M(q) q̇ / T — then hold() where the arm came to rest.
 /// Enforces, not trusting any sender: the twist watchdog, field validation, joint
 /// position/velocity/torque limits, the workspace box and the latched e-stop.
 /// Latency recorded: state received → command published.
 class WamControlNode {
  public:
+  /// The controller configuration the node uses for `options`.
+  struct ControllerConfig {
+    JointPidGains gains;
+    TwistSolverOptions solver;
+    JointPidOptions pid;
+    CartesianLimitOptions limits;
+  };
+  static ControllerConfig controller_config(const RobotModel& model, const WamControlOptions& options);
   WamControlNode(Bus& bus, WamControlOptions options);
   /// Handles messages until SIGINT/SIGTERM, request_stop() or `max_seconds` > 0 elapsed.
   void run(double max_seconds = 0.0);
@@ -137,6 +143,8 @@ class WamControlNode {
   bool estop_latched() const noexcept { return estop_; }
   const LoopStats& stats() const noexcept { return stats_; }
   const RobotModel& model() const noexcept { return *model_; }
+  /// The controller (its state after the last tick).
+  const CartesianVelocityController& controller() const noexcept { return *ctrl_; }
 
  private:
   Reject on_state(const psvf_lcm::joint_state_t& m, int64_t recv_utime);
@@ -146,19 +154,13 @@ class WamControlNode {
   WamControlOptions opt_;
   std::unique_ptr<RobotModel> model_;
   std::unique_ptr<Kinematics> kin_;
-  std::unique_ptr<TwistSolver> solver_;
-  std::unique_ptr<JointPid> pid_;
-  JointPidGains gains_;  // rescheduled every tick from the joint-space inertia at q
-  std::unique_ptr<KDL::ChainDynParam> dyn_;
-  KDL::JntArray kq_;
-  KDL::JntSpaceInertiaMatrix mass_;
-  Eigen::VectorXd gravity_, diag_;
+  std::unique_ptr<CartesianVelocityController> ctrl_;
   StatusPublisher status_;
   RateMeter rate_;
   LoopStats stats_;
   int palm_index_ = 0;
   int n_ = 0;
-  Eigen::VectorXd q_, qd_, qd_cmd_, tau_, lo_, hi_, vmax_;
+  Eigen::VectorXd q_, qd_, tau_;
   Eigen::VectorXd twist_;
   Eigen::Matrix<double, 6, 1> twist_v_ = Eigen::Matrix<double, 6, 1>::Zero();
   int64_t twist_seq_ = -1;
