@@ -45,6 +45,33 @@ void BM_WamControlTick(benchmark::State& state) {
 }
 BENCHMARK(BM_WamControlTick);
 
+// The same tick in psvf-wam-control's configuration: gains rescheduled from M(q) every tick (4 Hz),
+// extra joint limits on (docs/runtime.md).
+void BM_WamControlTickScheduled(benchmark::State& state) {
+  Wam& w = wam();
+  w.reset();
+  psvf::JointPidOptions po;
+  po.scheduled_bandwidth_hz = 4.0;
+  psvf::TwistSolverOptions so;
+  so.velocity_fraction = 0.8;
+  psvf::CartesianLimitOptions lim;
+  lim.enabled = true;
+  lim.velocity_fraction = 0.8;
+  psvf::CartesianVelocityController ctl(w.model, psvf::JointPidGains::from_model(w.model, 4.0), "", so, po, lim);
+  ctl.reset(w.q0);
+  long k = 0;
+  for (auto _ : state) {
+    ctl.update(w.twist, w.sim.q(), w.sim.qd(), w.tau);
+    w.sim.step(w.tau);
+    if (++k % 2000 == 0) {
+      w.reset();
+      ctl.reset(w.q0);
+    }
+  }
+  benchmark::DoNotOptimize(w.tau.data());
+}
+BENCHMARK(BM_WamControlTickScheduled);
+
 // One 500 Hz control tick with the dynamics at 1 kHz (two steps), as the in-process experiment runs it.
 void BM_WamControlTick500HzSim1kHz(benchmark::State& state) {
   Wam& w = wam();
