@@ -134,6 +134,6 @@ TEST(RobotNoAlloc, ScheduledGainsLimitsAndBrakeDoNotAllocate) {
       sim.step(tau);
       sim.step(tau);
     }
-    EXPECT_EQ(c.n(), 0);
+    EXPECT_EQ(c.count(), 0);
   }
 }
