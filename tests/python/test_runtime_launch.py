@@ -130,3 +130,65 @@ def test_shipped_configs_load():
         cfg = LaunchConfig.load(os.path.join(root, name))
         assert [p.binary for p in cfg.processes] == ["psvf-hal", "psvf-wam-control", "psvf-fixture"]
         assert cfg.url.endswith("ttl=0")
+
+
+def test_two_host_split_runs_as_two_launchers(tmp_path):
+    """configs/runtime/robot_pc.toml + decoder_pc.toml: two launchers (as on two hosts) make one
+    system. Here both run on this host with a private ttl=0 URL, and the decoder PC's Sixaxis is
+    replaced by the scripted gamepad (there is no gamepad on this machine)."""
+    import tomllib
+
+    from runtime_support import Collector, palm_speed
+
+    root = os.path.join(os.path.dirname(__file__), "..", "..", "configs", "runtime")
+    url = private_url()
+    robot = tomllib.loads(open(os.path.join(root, "robot_pc.toml")).read())
+    decoder = tomllib.loads(open(os.path.join(root, "decoder_pc.toml")).read())
+    assert robot["lcm"]["url"].endswith("ttl=1") and decoder["lcm"]["url"] == robot["lcm"]["url"]
+    args = decoder["processes"]["gamepad"]["args"]
+    i = args.index("evdev")
+    decoder["processes"]["gamepad"]["args"] = args[:i] + ["sim", "--input-axes", "1,0,0,0,0,0"]
+    paths = []
+    for name, cfg in (("robot.toml", robot), ("decoder.toml", decoder)):
+        p = tmp_path / name
+        p.write_text(_toml(cfg))
+        paths.append(p)
+    col = Collector(url, "WAM_PALM|PSVF_STATUS_.*")
+    procs = [subprocess.Popen([sys.executable, "-m", "psvf.cli", "launch", str(p), "--lcm-url", url,
+                               "--duration", "6"], stderr=subprocess.PIPE, text=True) for p in paths]
+    try:
+        outs = [p.communicate(timeout=60) for p in procs]
+    finally:
+        col.close()
+    for p, (_, err) in zip(procs, outs):
+        assert p.returncode == 0, err
+        assert "all processes healthy" in err
+    for name in ("psvf-hal", "psvf-wam-control", "psvf-hal-gamepad", "psvf-fixture"):
+        assert any(m.state == 1 for _, m in col.get(f"PSVF_STATUS_{name.upper().replace('-', '_')}")), name
+    speeds = [v for t, v in palm_speed(col.get("WAM_PALM"))]
+    assert max(speeds) > 0.01  # the palm moved under the decoder PC's input
+
+
+def _toml(cfg):
+    """Writes a launch config back as TOML: [processes.<name>] tables, other tables of values."""
+    def val(v):
+        if isinstance(v, str):
+            return '"' + v.replace('"', '\\"') + '"'
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {val(x)}" for k, x in v.items()) + " }"
+        return repr(v)
+
+    def table(name, d):
+        return f"[{name}]\n" + "".join(f"{k} = {val(v)}\n" for k, v in d.items()) + "\n"
+
+    out = ""
+    for name, d in cfg.items():
+        if name == "processes":
+            out += "".join(table(f"processes.{p}", spec) for p, spec in d.items())
+        else:
+            out += table(name, d)
+    return out

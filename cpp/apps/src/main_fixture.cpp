@@ -7,6 +7,7 @@
 
 namespace {
 const char* kUsage = R"(usage: psvf-fixture [options]
+  --process NAME           name on the status channel (default psvf-fixture)
   --lcm-url URL             LCM provider
   --period S                input tick (default 0.03)
   --c-tau C | c1,...,c6     residual attenuation until a trial sets it (default 0.2)
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
     psvf::bus::install_stop_signals();
     psvf::bus::Bus bus(args.str("lcm-url", ""));
     psvf::bus::FixtureOptions o;
+    o.process = args.str("process", "psvf-fixture");
     o.period = args.num("period", 0.03);
     auto c = args.nums("c-tau", {0.2});
     if (c.size() == 1) c.assign(6, c[0]);

@@ -9,6 +9,7 @@
 
 namespace {
 const char* kUsage = R"(usage: psvf-hal [options]
+  --process NAME           name on the status channel (default psvf-hal)
   --lcm-url URL            LCM provider (default: LCM's default)
   --arm sim|none           arm backend (default sim)
   --arm-q0 q1,...,q7       initial WAM joints, rad
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
     psvf::bus::Bus bus(args.str("lcm-url", ""));
     if (args.has("realtime") && !rt) bus.counters().add("realtime_unavailable");
     psvf::bus::HalOptions opt;
+    opt.process = args.str("process", "psvf-hal");
     opt.period = args.num("period", 0.002);
     opt.command_timeout = args.num("command-timeout", 0.02);
     opt.stats_file = args.str("stats-file", "");

@@ -7,6 +7,7 @@
 
 namespace {
 const char* kUsage = R"(usage: psvf-wam-control [options]
+  --process NAME           name on the status channel (default psvf-wam-control)
   --lcm-url URL             LCM provider
   --robot NAME|URDF         arm model (default wam); --frame NAME (default palm)
   --period S                control period (default 0.002)
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
     psvf::bus::Bus bus(args.str("lcm-url", ""));
     if (args.has("realtime") && !rt) bus.counters().add("realtime_unavailable");
     psvf::bus::WamControlOptions o;
+    o.process = args.str("process", "psvf-wam-control");
     o.robot = args.str("robot", "wam");
     o.frame = args.str("frame", "palm");
     o.period = args.num("period", 0.002);
