@@ -10,17 +10,12 @@
 #include <vector>
 
 #include "psvf/bus/nodes.hpp"
+#include "runtime_test_util.hpp"
 
 using namespace psvf;
 using namespace psvf::bus;
 
 namespace {
-
-std::string test_url() {
-  std::random_device rd;
-  const int port = 20000 + int((rd() ^ unsigned(::getpid()) * 2246822519u) % 30000u);
-  return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
-}
 
 struct Rig {
   std::string url = test_url();

@@ -19,18 +19,13 @@
 #include "psvf/bus/nodes.hpp"
 #include "psvf/hal/sim_devices.hpp"
 #include "psvf/robot_model.hpp"
+#include "runtime_test_util.hpp"
 
 using namespace psvf;
 using namespace psvf::bus;
 using Cmd = psvf_lcm::joint_command_t;
 
 namespace {
-
-std::string test_url() {
-  std::random_device rd;
-  const int port = 20000 + int((rd() ^ unsigned(::getpid()) * 2654435761u) % 30000u);
-  return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
-}
 
 struct Rig {
   std::string url = test_url();
