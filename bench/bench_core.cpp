@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "psvf/fixture_generators.hpp"
-#include "psvf/positive_span_fixture.hpp"
+#include "psvf/core/fixture_generators.hpp"
+#include "psvf/core/positive_span_fixture.hpp"
 
 namespace {
 

@@ -2,10 +2,10 @@
 // inverse-dynamics feedforward) -> arm dynamics (ArmSim), and its parts. DESIGN.md target: <= 20 us.
 #include <benchmark/benchmark.h>
 
-#include "psvf/arm_sim.hpp"
-#include "psvf/cartesian_velocity_controller.hpp"
-#include "psvf/robot_model.hpp"
-#include "psvf/target_positioner.hpp"
+#include "psvf/robot/arm_sim.hpp"
+#include "psvf/robot/cartesian_velocity_controller.hpp"
+#include "psvf/robot/robot_model.hpp"
+#include "psvf/robot/target_positioner.hpp"
 
 namespace {
 

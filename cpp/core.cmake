@@ -1,11 +1,11 @@
 # psvf::core — Eigen only, no I/O.
 add_library(psvf_core STATIC
-  src/status.cpp
-  src/positive_span_fixture.cpp
-  src/linear_fixture.cpp
-  src/cone_projection.cpp
-  src/fixture_generators.cpp
-  src/rotations.cpp
+  src/core/status.cpp
+  src/core/positive_span_fixture.cpp
+  src/core/linear_fixture.cpp
+  src/core/cone_projection.cpp
+  src/core/fixture_generators.cpp
+  src/core/rotations.cpp
 )
 add_library(psvf::core ALIAS psvf_core)
 set_target_properties(psvf_core PROPERTIES EXPORT_NAME core OUTPUT_NAME psvf_core)

@@ -12,12 +12,12 @@ find_library(URDFDOM_MODEL_LIBRARY NAMES urdfdom_model REQUIRED)
 find_library(CONSOLE_BRIDGE_LIBRARY NAMES console_bridge REQUIRED)
 
 add_library(psvf_robot STATIC
-  src/robot_model.cpp
-  src/twist_solver.cpp
-  src/joint_pid.cpp
-  src/arm_sim.cpp
-  src/cartesian_velocity_controller.cpp
-  src/target_positioner.cpp
+  src/robot/robot_model.cpp
+  src/robot/twist_solver.cpp
+  src/robot/joint_pid.cpp
+  src/robot/arm_sim.cpp
+  src/robot/cartesian_velocity_controller.cpp
+  src/robot/target_positioner.cpp
 )
 add_library(psvf::robot ALIAS psvf_robot)
 set_target_properties(psvf_robot PROPERTIES EXPORT_NAME robot OUTPUT_NAME psvf_robot)

@@ -1,9 +1,9 @@
 # psvf::sim — the in-process shared-control pipeline of the experiment (input → PSVF → plant).
 add_library(psvf_sim STATIC
-  src/palm_plant.cpp
-  src/plants.cpp
-  src/wam_palm.cpp
-  src/teleop_pipeline.cpp
+  src/sim/palm_plant.cpp
+  src/sim/plants.cpp
+  src/sim/wam_palm.cpp
+  src/sim/teleop_pipeline.cpp
 )
 add_library(psvf::sim ALIAS psvf_sim)
 set_target_properties(psvf_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME psvf_sim POSITION_INDEPENDENT_CODE ON)

@@ -3,7 +3,10 @@
 add_library(psvf_bus STATIC
   src/bus.cpp
   src/validate.cpp
-  src/nodes.cpp
+  src/loop_stats.cpp
+  src/hal_node.cpp
+  src/wam_control_node.cpp
+  src/fixture_node.cpp
 )
 add_library(psvf::bus ALIAS psvf_bus)
 target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -1,7 +1,7 @@
 """Rotations: rotation vectors (axis·angle, rad) and unit quaternions, scalar-last (x, y, z, w).
 
 Built on :class:`scipy.spatial.transform.Rotation`; agrees with the C++ functions in
-``psvf/rotations.hpp`` (bound as ``psvf._core.rotation_log`` etc.).
+``psvf/core/rotations.hpp`` (bound as ``psvf._core.rotation_log`` etc.).
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 // Filters one command toward the vertices of a cube through the installed psvf::core and checks
 // the closed-form result: with c_τ = 0 the part of φ pointing away from every vertex is removed.
-#include <psvf/fixture_generators.hpp>
-#include <psvf/positive_span_fixture.hpp>
+#include <psvf/core/fixture_generators.hpp>
+#include <psvf/core/positive_span_fixture.hpp>
 
 #include <cmath>
 #include <cstdio>

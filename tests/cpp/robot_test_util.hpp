@@ -6,10 +6,10 @@
 
 #include <Eigen/Geometry>
 
-#include "psvf/arm_sim.hpp"
-#include "psvf/cartesian_velocity_controller.hpp"
-#include "psvf/robot_model.hpp"
-#include "psvf/rotations.hpp"
+#include "psvf/robot/arm_sim.hpp"
+#include "psvf/robot/cartesian_velocity_controller.hpp"
+#include "psvf/robot/robot_model.hpp"
+#include "psvf/core/rotations.hpp"
 
 namespace psvf::test {
 

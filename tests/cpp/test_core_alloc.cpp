@@ -10,10 +10,10 @@
 #include <new>
 #include <random>
 
-#include "psvf/fixture_generators.hpp"
-#include "psvf/linear_fixture.hpp"
-#include "psvf/positive_span_fixture.hpp"
-#include "psvf/rotations.hpp"
+#include "psvf/core/fixture_generators.hpp"
+#include "psvf/core/linear_fixture.hpp"
+#include "psvf/core/positive_span_fixture.hpp"
+#include "psvf/core/rotations.hpp"
 
 #include "alloc_counter.hpp"
 

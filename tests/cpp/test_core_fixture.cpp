@@ -5,9 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "psvf/fixture_generators.hpp"
-#include "psvf/linear_fixture.hpp"
-#include "psvf/positive_span_fixture.hpp"
+#include "psvf/core/fixture_generators.hpp"
+#include "psvf/core/linear_fixture.hpp"
+#include "psvf/core/positive_span_fixture.hpp"
 
 namespace {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include "psvf/fixture_generators.hpp"
-#include "psvf/rotations.hpp"
+#include "psvf/core/fixture_generators.hpp"
+#include "psvf/core/rotations.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "psvf/grasp_sim.hpp"
+#include "psvf/grasp/grasp_sim.hpp"
 
 #include "alloc_counter.hpp"
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "psvf/grasp_sim.hpp"
+#include "psvf/grasp/grasp_sim.hpp"
 
 namespace {
 

@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "psvf/arm_sim.hpp"
-#include "psvf/cartesian_velocity_controller.hpp"
-#include "psvf/target_positioner.hpp"
+#include "psvf/robot/arm_sim.hpp"
+#include "psvf/robot/cartesian_velocity_controller.hpp"
+#include "psvf/robot/target_positioner.hpp"
 #include "robot_test_util.hpp"
 
 #include "alloc_counter.hpp"

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "psvf/arm_sim.hpp"
-#include "psvf/cartesian_velocity_controller.hpp"
-#include "psvf/joint_pid.hpp"
-#include "psvf/twist_solver.hpp"
+#include "psvf/robot/arm_sim.hpp"
+#include "psvf/robot/cartesian_velocity_controller.hpp"
+#include "psvf/robot/joint_pid.hpp"
+#include "psvf/robot/twist_solver.hpp"
 #include <kdl/chaindynparam.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 #include "robot_test_util.hpp"

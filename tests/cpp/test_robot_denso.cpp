@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "psvf/rotations.hpp"
-#include "psvf/target_positioner.hpp"
+#include "psvf/core/rotations.hpp"
+#include "psvf/robot/target_positioner.hpp"
 #include "robot_test_util.hpp"
 
 using namespace psvf;

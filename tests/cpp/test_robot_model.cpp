@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "psvf/robot_model.hpp"
+#include "psvf/robot/robot_model.hpp"
 #include "robot_test_util.hpp"
 
 using psvf::RobotModel;

@@ -8,8 +8,8 @@
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 
-#include "psvf/cartesian_velocity_controller.hpp"
-#include "psvf/joint_pid.hpp"
+#include "psvf/robot/cartesian_velocity_controller.hpp"
+#include "psvf/robot/joint_pid.hpp"
 #include "robot_test_util.hpp"
 
 using namespace psvf;

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "psvf/bus/nodes.hpp"
-#include "psvf/cartesian_velocity_controller.hpp"
+#include "psvf/robot/cartesian_velocity_controller.hpp"
 #include "psvf/hal/sim_devices.hpp"
-#include "psvf/robot_model.hpp"
+#include "psvf/robot/robot_model.hpp"
 #include "runtime_test_util.hpp"
 
 using namespace psvf;

@@ -18,7 +18,7 @@
 
 #include "psvf/bus/nodes.hpp"
 #include "psvf/hal/sim_devices.hpp"
-#include "psvf/robot_model.hpp"
+#include "psvf/robot/robot_model.hpp"
 #include "runtime_test_util.hpp"
 
 using namespace psvf;

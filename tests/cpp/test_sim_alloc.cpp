@@ -12,9 +12,9 @@
 #include <random>
 #include <memory>
 
-#include "psvf/palm_plant.hpp"
-#include "psvf/teleop_pipeline.hpp"
-#include "psvf/wam_palm.hpp"
+#include "psvf/sim/palm_plant.hpp"
+#include "psvf/sim/teleop_pipeline.hpp"
+#include "psvf/sim/wam_palm.hpp"
 
 
 #include "alloc_counter.hpp"

@@ -5,8 +5,8 @@
 #include <memory>
 #include <stdexcept>
 
-#include "psvf/palm_plant.hpp"
-#include "psvf/teleop_pipeline.hpp"
+#include "psvf/sim/palm_plant.hpp"
+#include "psvf/sim/teleop_pipeline.hpp"
 
 namespace {
 using psvf::sim::KinematicPalm;

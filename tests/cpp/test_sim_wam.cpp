@@ -4,8 +4,8 @@
 #include <cmath>
 #include <memory>
 
-#include "psvf/teleop_pipeline.hpp"
-#include "psvf/wam_palm.hpp"
+#include "psvf/sim/teleop_pipeline.hpp"
+#include "psvf/sim/wam_palm.hpp"
 
 namespace {
 using psvf::sim::WamPalm;

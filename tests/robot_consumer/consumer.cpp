@@ -1,8 +1,8 @@
 // Links psvf::robot from an installed psvf: loads the installed WAM URDF and runs a few control ticks.
 #include <cstdio>
 
-#include <psvf/arm_sim.hpp>
-#include <psvf/cartesian_velocity_controller.hpp>
+#include <psvf/robot/arm_sim.hpp>
+#include <psvf/robot/cartesian_velocity_controller.hpp>
 
 int main() {
   psvf::RobotModel wam(std::string(PSVF_INSTALLED_ROBOTS) + "/wam7.urdf");

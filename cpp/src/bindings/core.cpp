@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "psvf/fixture_generators.hpp"
-#include "psvf/linear_fixture.hpp"
-#include "psvf/positive_span_fixture.hpp"
-#include "psvf/rotations.hpp"
-#include "psvf/status.hpp"
+#include "psvf/core/fixture_generators.hpp"
+#include "psvf/core/linear_fixture.hpp"
+#include "psvf/core/positive_span_fixture.hpp"
+#include "psvf/core/rotations.hpp"
+#include "psvf/core/status.hpp"
 
 namespace py = pybind11;
 

@@ -1,4 +1,4 @@
-// Bindings of the grasp-manifold simulation (psvf/grasp_sim.hpp): psvf._core.grasp_run / grasp_sweep.
+// Bindings of the grasp-manifold simulation (psvf/grasp/grasp_sim.hpp): psvf._core.grasp_run / grasp_sweep.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "psvf/grasp_sim.hpp"
+#include "psvf/grasp/grasp_sim.hpp"
 
 namespace py = pybind11;
 

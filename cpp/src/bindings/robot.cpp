@@ -11,7 +11,7 @@
 
 #include "bindings.hpp"
 #include "robot_bindings.hpp"
-#include "psvf/robot_model.hpp"
+#include "psvf/robot/robot_model.hpp"
 
 namespace py = pybind11;
 

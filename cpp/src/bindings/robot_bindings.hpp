@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <pybind11/pybind11.h>
 
-#include "psvf/robot_model.hpp"
+#include "psvf/robot/robot_model.hpp"
 
 namespace psvf::bindings {
 /// The frame name, or the model's tip when None.

@@ -9,11 +9,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "psvf/arm_sim.hpp"
-#include "psvf/cartesian_velocity_controller.hpp"
-#include "psvf/joint_pid.hpp"
-#include "psvf/target_positioner.hpp"
-#include "psvf/twist_solver.hpp"
+#include "psvf/robot/arm_sim.hpp"
+#include "psvf/robot/cartesian_velocity_controller.hpp"
+#include "psvf/robot/joint_pid.hpp"
+#include "psvf/robot/target_positioner.hpp"
+#include "psvf/robot/twist_solver.hpp"
 #include "robot_bindings.hpp"
 
 namespace py = pybind11;

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "bindings.hpp"
-#include "psvf/palm_plant.hpp"
-#include "psvf/teleop_pipeline.hpp"
+#include "psvf/sim/palm_plant.hpp"
+#include "psvf/sim/teleop_pipeline.hpp"
 
 namespace py = pybind11;
 

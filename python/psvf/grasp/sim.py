@@ -1,7 +1,7 @@
 """Driver of the grasp-pose manifold simulation (paper section III-C).
 
 The loop itself runs in C++ (``psvf._core.grasp_run`` / ``grasp_sweep``,
-cpp/include/psvf/grasp_sim.hpp).  Each step k:
+cpp/include/psvf/grasp/grasp_sim.hpp).  Each step k:
 
 1. converged?  — some grasp pose i has ‖p − p_i‖ ≤ ``position_tolerance`` and
    angle(q, q_i) ≤ ``orientation_tolerance``; then the run took k steps;

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "psvf/status.hpp"
+#include "psvf/core/status.hpp"
 
 namespace psvf::hal {
 

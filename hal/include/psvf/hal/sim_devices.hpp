@@ -7,12 +7,12 @@
 #include <memory>
 #include <string>
 
-#include "psvf/arm_sim.hpp"
+#include "psvf/robot/arm_sim.hpp"
 #include "psvf/hal/arm.hpp"
 #include "psvf/hal/target_positioner.hpp"
-#include "psvf/joint_pid.hpp"
-#include "psvf/robot_model.hpp"
-#include "psvf/target_positioner.hpp"
+#include "psvf/robot/joint_pid.hpp"
+#include "psvf/robot/robot_model.hpp"
+#include "psvf/robot/target_positioner.hpp"
 
 namespace psvf::hal {
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "psvf/hal/arm.hpp"
-#include "psvf/status.hpp"
+#include "psvf/core/status.hpp"
 
 namespace psvf::hal {
 

@@ -1,0 +1,194 @@
+// Exact projection onto the convex cone of the fixture vectors: Lawson–Hanson active-set NNLS.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "check.hpp"
+#include "command_scale.hpp"
+#include "psvf/core/no_malloc.hpp"
+#include "psvf/core/positive_span_fixture.hpp"
+
+namespace psvf {
+
+namespace {
+constexpr double kGradTol = 1e-12;   // stop when max_j g_j/‖d_j‖ ≤ kGradTol·‖r‖, r = φ − δ*λ
+constexpr double kResTol = 1e-15;    // ... or when ‖r‖ ≤ kResTol·‖φ‖ (φ in the cone)
+constexpr double kRankTol = 1e-13;   // a passive column is dependent when ‖d'‖ ≤ kRankTol·‖d‖
+constexpr double kZeroLength = 1e-150;  // columns this short are ignored (λ = 0)
+}  // namespace
+
+ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
+  if (n < 1) detail::fail("n: the command dimension must be >= 1, got " + std::to_string(n));
+  if (capacity < 0) detail::fail("capacity: must be >= 0, got " + std::to_string(capacity));
+  lambda_.setZero(capacity);
+  colnorm_.setZero(capacity);
+  scale_.setZero(capacity);
+  grad_.setZero(capacity);
+  z_.setZero(n);
+  x_.setZero(n);
+  qtb_.setZero(n);
+  q_.setZero(n, n);
+  r_.setZero(n, n);
+  residual_.setZero(n);
+  phi_scaled_.setZero(n);
+  passive_.assign(static_cast<size_t>(n), -1);
+  in_passive_.assign(static_cast<size_t>(capacity), 0);
+}
+
+// Least squares on the passive columns by twice-iterated modified Gram–Schmidt QR:
+// z = argmin ‖A_P z − b‖. Returns false when the passive columns are (numerically) dependent.
+bool ConeProjector::solve_passive(const Eigen::Ref<const Eigen::MatrixXd>& a,
+                                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  const int k = num_passive_;
+  for (int i = 0; i < k; ++i) {
+    const int j = passive_[static_cast<size_t>(i)];
+    auto qi = q_.col(i);
+    qi = a.col(j);
+    for (int l = 0; l < i; ++l) r_(l, i) = 0.0;
+    for (int pass = 0; pass < 2; ++pass)
+      for (int l = 0; l < i; ++l) {
+        const double c = q_.col(l).dot(qi);
+        r_(l, i) += c;
+        qi.noalias() -= c * q_.col(l);
+      }
+    const double len = qi.norm();
+    if (!(len > kRankTol * colnorm_[j])) return false;
+    r_(i, i) = len;
+    qi /= len;
+  }
+  for (int i = 0; i < k; ++i) qtb_[i] = q_.col(i).dot(b);
+  for (int i = k - 1; i >= 0; --i) {
+    double s = qtb_[i];
+    for (int l = i + 1; l < k; ++l) s -= r_(i, l) * z_[l];
+    z_[i] = s / r_(i, i);
+  }
+  return true;
+}
+
+Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                              const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
+                              Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
+  iterations_ = 0;
+  num_passive_ = 0;
+  num_columns_ = 0;
+  const bool shape_ok = phi.size() == n_ && delta_star.rows() == n_ && phi_delta.size() == n_;
+  phi_delta.setZero();
+  if (!shape_ok) return Status::kBadShape;
+  if (delta_star.cols() > capacity_) return Status::kOverCapacity;
+  if (!phi.allFinite()) return Status::kNonFinite;
+  // φ_Δ and λ are homogeneous of degree 1 in φ: solve for b = φ·2^−e when ‖φ‖ would over- or
+  // underflow, and scale back at the end.
+  const int e = detail::command_exponent(phi);
+  if (e != 0) detail::scale_by_power_of_two(phi, -e, phi_scaled_);
+  const Eigen::Ref<const Eigen::VectorXd> b =
+      e != 0 ? Eigen::Ref<const Eigen::VectorXd>(phi_scaled_) : phi;
+
+  const int m = static_cast<int>(delta_star.cols());
+  lambda_.head(m).setZero();
+  if (m == 0) return Status::kOk;
+  auto colnorm = colnorm_.head(m);
+  auto scale = scale_.head(m);
+  auto grad = grad_.head(m);
+  colnorm.noalias() = delta_star.colwise().norm().transpose();
+  if (!std::isfinite(colnorm.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
+  num_columns_ = m;
+  const double b_norm = b.norm();
+  if (b_norm == 0.0) return Status::kOk;
+  // 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.
+  scale = (colnorm.array() > kZeroLength).select(colnorm.array().inverse(), 0.0);
+  std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
+  residual_ = b;
+  double r_norm = b_norm;
+  const int max_iter = 3 * (n_ + m) + 30;
+
+  while (iterations_ < max_iter && num_passive_ < n_) {
+    // Most positive normalised gradient g_j/‖d_j‖ = d_j·r/‖d_j‖ among the zero coefficients.
+    grad.noalias() = delta_star.transpose() * residual_;
+    Eigen::Index top = 0;
+    const double best = grad.cwiseProduct(scale).maxCoeff(&top);
+    // KKT satisfied: no zero coefficient whose column makes an angle < 90° − 1e-12 rad with the
+    // residual. (Relative to ‖r‖, not ‖φ‖: with nearly parallel columns the optimum can need
+    // steps far below ‖φ‖.)
+    if (!(best > kGradTol * r_norm) || r_norm <= kResTol * b_norm) break;
+    const int t = static_cast<int>(top);
+
+    passive_[static_cast<size_t>(num_passive_)] = t;
+    in_passive_[t] = 1;
+    scale[t] = 0.0;
+    x_[num_passive_] = 0.0;
+    ++num_passive_;
+    bool converged = false;
+    bool first = true;
+    while (iterations_ < max_iter) {
+      ++iterations_;
+      if (!solve_passive(delta_star, b)) {  // t is numerically in the span: optimal already
+        --num_passive_;
+        in_passive_[t] = 0;
+        scale[t] = 1.0 / colnorm[t];
+        converged = true;
+        break;
+      }
+      bool feasible = true;
+      for (int i = 0; i < num_passive_; ++i)
+        if (!(z_[i] > 0.0)) feasible = false;
+      if (feasible) {
+        x_.head(num_passive_) = z_.head(num_passive_);
+        break;
+      }
+      if (first && z_[num_passive_ - 1] <= 0.0) {
+        // The entering column cannot carry weight: its gradient was at the noise level.
+        --num_passive_;
+        in_passive_[t] = 0;
+        scale[t] = 1.0 / colnorm[t];
+        converged = true;
+        break;
+      }
+      first = false;
+      // Step from x toward z until the first coefficient hits zero, then drop the zeros.
+      double alpha = 1.0;
+      int hit = -1;
+      for (int i = 0; i < num_passive_; ++i)
+        if (z_[i] <= 0.0) {
+          const double a = x_[i] / (x_[i] - z_[i]);
+          if (a < alpha || hit < 0) {
+            alpha = a;
+            hit = i;
+          }
+        }
+      int w = 0;
+      for (int i = 0; i < num_passive_; ++i) {
+        const double xi = x_[i] + alpha * (z_[i] - x_[i]);
+        const int j = passive_[static_cast<size_t>(i)];
+        if (i == hit || xi <= 0.0) {
+          in_passive_[j] = 0;
+          scale[j] = 1.0 / colnorm[j];
+          continue;
+        }
+        passive_[static_cast<size_t>(w)] = j;
+        x_[w] = xi;
+        ++w;
+      }
+      num_passive_ = w;
+      if (w == 0) break;
+    }
+    residual_ = b;
+    for (int i = 0; i < num_passive_; ++i)
+      residual_.noalias() -= x_[i] * delta_star.col(passive_[static_cast<size_t>(i)]);
+    if (converged) break;
+    const double new_norm = residual_.norm();
+    if (!(new_norm < r_norm)) break;  // no progress (rounding level): the residual only decreases
+    r_norm = new_norm;
+  }
+  for (int i = 0; i < num_passive_; ++i)
+    lambda_[passive_[static_cast<size_t>(i)]] = e != 0 ? std::ldexp(x_[i], e) : x_[i];
+  if (e == 0) {
+    phi_delta = phi - residual_;
+  } else {
+    residual_ = b - residual_;
+    detail::scale_by_power_of_two(residual_, e, phi_delta);
+  }
+  return Status::kOk;
+}
+
+}  // namespace psvf

@@ -1,0 +1,319 @@
+#include "psvf/core/positive_span_fixture.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "check.hpp"
+#include "command_scale.hpp"
+#include "psvf/core/no_malloc.hpp"
+
+namespace psvf {
+
+namespace {
+
+/// Shape / capacity / finiteness screening shared by the per-tick calls.
+Status screen(int n, int capacity, const Eigen::Ref<const Eigen::VectorXd>& phi,
+              const Eigen::Ref<const Eigen::MatrixXd>& delta_star, Eigen::Index out_size) noexcept {
+  if (phi.size() != n || delta_star.rows() != n || out_size != n) return Status::kBadShape;
+  if (delta_star.cols() > capacity) return Status::kOverCapacity;
+  if (!phi.allFinite()) return Status::kNonFinite;
+  return Status::kOk;  // δ* is checked through its column lengths by the caller
+}
+
+/// key_j = (p_j/‖φ‖)²/s_j where p_j > 0 and s_j > rel2·s0_j, else −1; returns max_j key_j.
+/// (p is scaled by 1/‖φ‖ first so that p² can neither underflow nor overflow.)
+/// Written with Eigen's packet primitives so that the division and the selection vectorise
+/// (Eigen 3.4 does not vectorise Array::select).
+template <typename V, typename K>
+double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, double inv_phi_norm,
+                      K& key) noexcept {
+  using namespace Eigen::internal;
+  using Packet = packet_traits<double>::type;
+  constexpr Eigen::Index kSize = packet_traits<double>::size;
+  const Eigen::Index m = dot.size();
+  const double* p = dot.data();
+  const double* s = sq.data();
+  const double* z = s0.data();
+  double* out = key.data();
+  Eigen::Index j = 0;
+  double result = -1.0;
+  if (m >= kSize) {
+    const Packet zero = pset1<Packet>(0.0), minus_one = pset1<Packet>(-1.0), r = pset1<Packet>(rel2);
+    const Packet inv = pset1<Packet>(inv_phi_norm);
+    Packet best = minus_one;
+    for (; j + kSize <= m; j += kSize) {
+      const Packet pp = ploadu<Packet>(p + j), ss = ploadu<Packet>(s + j), zz = ploadu<Packet>(z + j);
+      const Packet ok = pand(pcmp_lt(zero, pp), pcmp_lt(pmul(r, zz), ss));
+      const Packet q = pmul(pp, inv);
+      const Packet k = pselect(ok, pdiv(pmul(q, q), ss), minus_one);
+      pstoreu(out + j, k);
+      best = pmax(best, k);
+    }
+    result = predux_max(best);
+  }
+  for (; j < m; ++j) {
+    const double q = p[j] * inv_phi_norm;
+    const double k = (p[j] > 0.0 && s[j] > rel2 * z[j]) ? q * q / s[j] : -1.0;
+    out[j] = k;
+    result = std::max(result, k);
+  }
+  return result;
+}
+
+void require_sizes(int n, int capacity) {
+  if (n < 1) detail::fail("n: the command dimension must be >= 1, got " + std::to_string(n));
+  if (capacity < 0)
+    detail::fail("capacity: must be >= 0, got " + std::to_string(capacity));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// GreedySelector
+//
+// The deflated columns are never formed. With Δ̂_1..Δ̂_k orthonormal, the deflated column is
+// d' = d − Σ (Δ̂_l·d) Δ̂_l, so Δ̂_k·d' = Δ̂_k·d, ‖d'‖² drops by (Δ̂_k·d)² and φ'·d' = φ'·d drops by
+// (φ'·Δ̂_k)(Δ̂_k·d) at each pick: one dot product per column and pick. A candidate whose deflated
+// length has fallen far below its original length (where these updates lose digits) is recomputed
+// explicitly by Gram–Schmidt before it can be picked.
+
+GreedySelector::GreedySelector(int n, int capacity, GreedyTolerances tol)
+    : n_(n), capacity_(capacity), tol_(tol) {
+  require_sizes(n, capacity);
+  if (!(tol.relative_column >= 0.0) || !(tol.zero_length >= 0.0) || !(tol.projection >= 0.0) ||
+      !(tol.residual >= 0.0))
+    detail::fail("tol: every tolerance must be a finite number >= 0");
+  basis_.setZero(n, n);
+  norms0_.setZero(capacity);
+  sq_.setZero(capacity);
+  dot_.setZero(capacity);
+  residual_.setZero(n);
+  phi_scaled_.setZero(n);
+  unit_.setZero(n);
+  coeff_.setZero(capacity);
+  key_.setZero(capacity);
+  verified_.assign(static_cast<size_t>(capacity), 0);
+  picked_.assign(static_cast<size_t>(n), -1);
+}
+
+// The selection proper, for a fixed (N = 6, the twist fast path) or dynamic command dimension.
+template <int N>
+Status GreedySelector::run_greedy(const double* phi_data, const double* delta_data,
+                                  Eigen::Index outer_stride, int m) noexcept {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, Eigen::Dynamic>;
+  const Eigen::Map<const Vec> phi(phi_data, n_);
+  const Eigen::Map<const Mat, 0, Eigen::OuterStride<>> delta_star(delta_data, n_, m,
+                                                                    Eigen::OuterStride<>(outer_stride));
+  Eigen::Map<Vec> residual(residual_.data(), n_);
+  Eigen::Map<Vec> unit(unit_.data(), n_);
+  Eigen::Map<Mat> basis(basis_.data(), n_, n_);
+
+  residual = phi;
+  const double phi_norm = phi.norm();
+  auto s0 = norms0_.head(m);
+  s0.noalias() = delta_star.colwise().squaredNorm().transpose();
+  if (!std::isfinite(s0.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
+  if (phi_norm == 0.0) return Status::kOk;
+
+  const double rel2 = tol_.relative_column * tol_.relative_column;
+  const double zero2 = tol_.zero_length * tol_.zero_length;
+  const double proj_tol = tol_.projection * phi_norm;
+  const double res_tol = tol_.residual * phi_norm;
+  constexpr double kFragile = 1e-6;  // recompute when ‖d'‖² < kFragile·‖d‖²
+  constexpr double kTie = 1e-6;       // relative difference of projections treated as a tie
+  constexpr double kDropped = -std::numeric_limits<double>::infinity();
+
+  auto sq = sq_.head(m);
+  auto dot = dot_.head(m);
+  auto coeff = coeff_.head(m);
+  sq = s0;
+  dot.noalias() = delta_star.transpose() * phi;
+  for (int j = 0; j < m; ++j)
+    if (!(s0[j] > zero2)) dot[j] = kDropped;  // zero-length column: never selectable
+  std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
+
+  // Explicit deflated column j (Gram–Schmidt against the k picks, `passes` times) into unit;
+  // returns its squared length. Two passes for a new basis vector (orthogonality to working
+  // precision); one is enough for the values φ'·d'/‖d'‖, as φ' is already orthogonal to the picks.
+  const auto deflate = [&](int j, int k, int passes) {
+    unit = delta_star.col(j);
+    for (int pass = 0; pass < passes; ++pass)
+      for (int l = 0; l < k; ++l) unit.noalias() -= basis.col(l).dot(unit) * basis.col(l);
+    return unit.squaredNorm();
+  };
+  // Replaces the running values of column j by exact ones, dropping it if it is (nearly) in
+  // the span of the picks.
+  const auto verify = [&](int j, int k) {
+    const double s_exact = deflate(j, k, 1);
+    verified_[static_cast<size_t>(j)] = 1;
+    if (s_exact <= rel2 * s0[j]) {
+      dot[j] = kDropped;
+      return;
+    }
+    sq[j] = s_exact;
+    dot[j] = residual.dot(unit);
+  };
+
+  double dot_scale = phi_norm;  // ‖φ'‖ when dot was last computed directly
+  for (int k = 0; k < n_; ++k) {
+    int best = -1;
+    auto key = key_.head(m);
+    for (;;) {
+      // key = p²/s for selectable columns (p > 0, not in the span), −1 otherwise: its argmax is
+      // the largest scalar projection p/√s.
+      const double k_max = selection_keys(dot, sq, s0, rel2, 1.0 / phi_norm, key);
+      if (!(k_max > 0.0)) {
+        best = -1;
+        break;
+      }
+      // Near-ties (within kTie) go to the lowest index, so duplicated or positively scaled
+      // columns resolve deterministically.
+      const double threshold = k_max * (1.0 - 2.0 * kTie);
+      best = 0;
+      while (key[best] < threshold) ++best;  // terminates: some key equals k_max
+
+      if (!verified_[static_cast<size_t>(best)] && sq[best] < kFragile * s0[best]) {
+        verify(best, k);  // running values may have lost digits: search again with exact ones
+        continue;
+      }
+      break;
+    }
+    if (best < 0) break;
+    const double s_exact = deflate(best, k, 2);
+    if (s_exact <= rel2 * s0[best]) {  // only reachable through rounding: drop and retry
+      dot[best] = kDropped;
+      --k;
+      continue;
+    }
+    const double best_len = std::sqrt(s_exact);
+    if (residual.dot(unit) / best_len <= proj_tol) break;  // largest projection ≤ 0: stop
+
+    unit /= best_len;
+    basis.col(k) = unit;
+    picked_[static_cast<size_t>(k)] = best;
+    num_picked_ = k + 1;
+    dot[best] = kDropped;
+    const double alpha = residual.dot(unit);
+    residual.noalias() -= alpha * unit;
+    // Keep φ' orthogonal to every pick to working precision (rounding leaves ε‖φ‖ in their span,
+    // which would dominate φ'·d once ‖φ'‖ is small).
+    for (int l = 0; l <= k; ++l) residual.noalias() -= basis.col(l).dot(residual) * basis.col(l);
+    const double res_norm = residual.norm();
+    if (k + 1 == n_ || res_norm <= res_tol) break;
+    // Running updates: Δ̂_k·d' = Δ̂_k·d, ‖d'‖² −= c², φ'·d' −= (φ'·Δ̂_k) c.
+    coeff.noalias() = delta_star.transpose() * basis.col(k);
+    sq -= coeff.cwiseAbs2();
+    if (res_norm < 1e-3 * dot_scale) {
+      // The running φ'·d' carries an error of order ε‖φ‖‖d‖; once ‖φ'‖ has shrunk far below
+      // ‖φ‖ recompute it directly as φ'·d (φ' is orthogonal to every pick), error ε‖φ'‖‖d‖.
+      coeff.noalias() = delta_star.transpose() * residual;
+      dot = (dot.array() == kDropped).select(dot, coeff);
+      dot_scale = res_norm;
+    } else {
+      dot -= alpha * coeff;  // −∞ (dropped) stays −∞
+    }
+    std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
+    for (int j = 0; j < m; ++j)
+      // Far below its original length the running values have lost digits: recompute now,
+      // which also drops at once every column that has fallen into the span of the picks.
+      if (sq[j] < kFragile * s0[j] && dot[j] != kDropped) verify(j, k + 1);
+  }
+  return Status::kOk;
+}
+
+Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                              const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
+                              Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
+  num_picked_ = 0;
+  const Status st = screen(n_, capacity_, phi, delta_star, phi_delta.size());
+  phi_delta.setZero();
+  if (st != Status::kOk) return st;
+  const int m = static_cast<int>(delta_star.cols());
+  if (m == 0) return Status::kOk;
+  // φ_Δ is homogeneous of degree 1 in φ: run on φ·2^−e when ‖φ‖ would over- or underflow.
+  const int e = detail::command_exponent(phi);
+  const double* phi_data = phi.data();
+  if (e != 0) {
+    detail::scale_by_power_of_two(phi, -e, phi_scaled_);
+    phi_data = phi_scaled_.data();
+  }
+  const Status run = n_ == 6 && fast_path_ ? run_greedy<6>(phi_data, delta_star.data(), delta_star.outerStride(), m)
+                             : run_greedy<Eigen::Dynamic>(phi_data, delta_star.data(),
+                                                          delta_star.outerStride(), m);
+  if (run != Status::kOk) return run;
+  if (e == 0) {
+    phi_delta = phi - residual_;
+  } else {
+    residual_ = phi_scaled_ - residual_;
+    detail::scale_by_power_of_two(residual_, e, phi_delta);
+  }
+  return run;
+}
+
+// ---------------------------------------------------------------------------------------------
+// PositiveSpanFixture
+
+PositiveSpanFixture::PositiveSpanFixture(int n, double c_tau, Method method, int capacity)
+    : n_(n),
+      capacity_(capacity),
+      method_(method),
+      greedy_(n, capacity),
+      cone_(n, capacity) {
+  if (method != Method::kGreedy && method != Method::kCone)
+    detail::fail("method: expected Method::kGreedy or Method::kCone");
+  phi_delta_.setZero(n);
+  set_c_tau(c_tau);
+}
+
+PositiveSpanFixture::PositiveSpanFixture(int n, const Eigen::VectorXd& c_tau, Method method,
+                                         int capacity)
+    : n_(n),
+      capacity_(capacity),
+      method_(method),
+      greedy_(n, capacity),
+      cone_(n, capacity) {
+  if (method != Method::kGreedy && method != Method::kCone)
+    detail::fail("method: expected Method::kGreedy or Method::kCone");
+  phi_delta_.setZero(n);
+  set_c_tau(c_tau);
+}
+
+void PositiveSpanFixture::set_c_tau(double c_tau) {
+  Eigen::Matrix<double, 1, 1> c;
+  c(0) = c_tau;
+  detail::require_unit_interval(c, "c_tau");
+  c_tau_.setConstant(n_, c_tau);
+}
+
+void PositiveSpanFixture::set_c_tau(const Eigen::VectorXd& c_tau) {
+  if (c_tau.size() != n_)
+    detail::fail("c_tau: expected a scalar or a vector of length n = " + std::to_string(n_) +
+                 ", got length " + std::to_string(c_tau.size()));
+  detail::require_unit_interval(c_tau, "c_tau");
+  c_tau_ = c_tau;
+}
+
+Status PositiveSpanFixture::filter(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
+                                   Eigen::Ref<Eigen::VectorXd> v) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
+  if (v.size() != n_) {
+    v.setZero();
+    phi_delta_.setZero();
+    return Status::kBadShape;
+  }
+  const Status st = method_ == Method::kCone ? cone_.project(phi, delta_star, phi_delta_)
+                                             : greedy_.select(phi, delta_star, phi_delta_);
+  if (st != Status::kOk) {
+    v.setZero();
+    return st;
+  }
+  v = phi_delta_ + c_tau_.cwiseProduct(phi - phi_delta_);
+  return Status::kOk;
+}
+
+}  // namespace psvf
