@@ -18,16 +18,11 @@ import difflib
 import math
 import os
 import re
-import sys
+import tomllib
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised only on Python < 3.11
-    import tomli as tomllib
 
 __all__ = [
     "ConfigError", "Spec", "Table", "MapOf", "Int", "Float", "Str", "Bool", "List", "OneOf",

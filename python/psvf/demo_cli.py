@@ -23,10 +23,8 @@ PHI = np.array([0.35, 0.45, -0.15, 0.0, 0.0, 0.0])   # twist (m/s, rad/s): partl
 
 
 def default_output() -> Path:
-    """docs/img/01_cube_fixture.png in the source tree, else in the working directory."""
-    root = Path(__file__).resolve().parents[2]
-    if (root / "docs").is_dir():
-        return root / "docs" / "img" / "01_cube_fixture.png"
+    """01_cube_fixture.png in the working directory (never inside the installed package or the
+    source tree; examples/01_cube_fixture.py writes the README's copy in docs/img/)."""
     return Path.cwd() / "01_cube_fixture.png"
 
 
@@ -117,7 +115,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None,
-                        help="PNG to write (default: docs/img/01_cube_fixture.png)")
+                        help="PNG to write (default: ./01_cube_fixture.png)")
     parser.add_argument("--method", choices=("greedy", "cone"), default="greedy",
                         help="positive-span projection (default: greedy, as in the paper)")
 

@@ -33,6 +33,7 @@ def test_run_score_report(tmp_path):
     assert (out / "trials.csv").read_text() == before        # rescoring from the samples reproduces the scores
     r = cli("report", str(out))
     assert r.returncode == 0, r.stderr
+    assert "report: 100%" in r.stderr and "6/6" in r.stderr       # the progress bar
     rep = (out / "report.md").read_text()
     assert "paper, Fig. 8" in rep and "Mann-Whitney" in rep
     for png in ("error_vs_ctau_translational.png", "error_vs_ctau_rotational.png", "replay_trajectories.png"):

@@ -80,3 +80,13 @@ def test_write_refuses_poses_it_could_not_read_back(tmp_path, quats, match):
     with pytest.raises(ValueError, match=match):
         write_pose_list(f, np.zeros((2, 3)), quats)
     assert not f.exists()
+
+
+@pytest.mark.parametrize("bad_line, match", [("0 nan 0 0 0 0 1", r"bad\.txt:4: non-finite"),
+                                             ("0 0 0 0 0 0 0", r"bad\.txt:4: zero quaternion"),
+                                             ("(nan 0 0 0)[0 0 0]", r"bad\.txt:4: non-finite")])
+def test_a_bad_pose_names_its_line(tmp_path, bad_line, match):
+    f = tmp_path / "bad.txt"
+    f.write_text(f"# header\n0 0 0 0 0 0 1\n\n{bad_line}\n0 0 0 0 0 0 1\n")
+    with pytest.raises(ValueError, match=match):
+        read_pose_list(f)

@@ -162,7 +162,7 @@ def test_sweep_refuses_non_finite_commands_instead_of_reporting_no_convergence()
     (["--methods", "newton"], "--methods"),
     (["--methods", ","], "--methods"),
     (["--grasps", "/nonexistent/poses.txt"], "--grasps: cannot read /nonexistent/poses.txt"),
-    (["--config", "/nonexistent/mug.toml"], "--config: cannot read /nonexistent/mug.toml"),
+    (["--config", "/nonexistent/mug.toml"], "--config: /nonexistent/mug.toml: no such file"),
 ])
 def test_cli_bad_arguments_fail_with_a_message_naming_the_option(tmp_path, extra, match):
     res = subprocess.run([sys.executable, "-m", "psvf.cli", "grasp-sim", "--seeds", "1", "--no-figures",

@@ -102,7 +102,7 @@ binary = "psvf-fixture"
 def test_config_errors_are_named(tmp_path):
     with pytest.raises(ValueError, match="no \\[processes"):
         LaunchConfig.from_dict({"lcm": {"url": "udpm://x"}})
-    with pytest.raises(ValueError, match="processes.hal has no 'binary'"):
+    with pytest.raises(ValueError, match="processes.hal.binary: missing"):
         LaunchConfig.from_dict({"processes": {"hal": {"args": []}}})
     with pytest.raises(ValueError, match="processes.hal.args"):
         LaunchConfig.from_dict({"processes": {"hal": {"binary": "psvf-hal", "args": "--x"}}})

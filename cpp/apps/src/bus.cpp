@@ -11,6 +11,8 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <limits>
@@ -175,8 +177,18 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::estop_t>() {
 
 // ---------------------------------------------------------------- bus
 
-Bus::Bus(const std::string& url) : lcm_(url) {
-  if (!lcm_.good()) throw std::runtime_error("LCM could not be initialised with URL '" + url + "'");
+std::string resolve_lcm_url(const std::string& url) {
+  if (!url.empty()) return url;
+  if (const char* env = std::getenv("LCM_DEFAULT_URL"); env && *env) return env;
+  if (const char* old = std::getenv("PSVF_LCM_URL"); old && *old) {
+    std::fprintf(stderr, "psvf: warning: PSVF_LCM_URL is deprecated: set LCM_DEFAULT_URL or pass --lcm-url\n");
+    return old;
+  }
+  return kDefaultLcmUrl;
+}
+
+Bus::Bus(const std::string& url) : lcm_(resolve_lcm_url(url)) {
+  if (!lcm_.good()) throw std::runtime_error("LCM could not be initialised with URL '" + resolve_lcm_url(url) + "'");
 }
 
 Bus::~Bus() = default;

@@ -7,34 +7,63 @@ import time
 from pathlib import Path
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
 def register(subparsers) -> None:
     """Adds ``experiment`` and its subcommands to the ``psvf`` parser."""
-    p = subparsers.add_parser("experiment", help="the grasping experiment: run a session, score it, report it")
+    from .._resources import config_names
+
+    p = subparsers.add_parser("experiment", help="the grasping experiment: run a session, score it, report it",
+                              description="The human-subject grasping experiment of the paper (section III-A), "
+                                          "with simulated subjects: run a session, rescore it, write its report.")
     sub = p.add_subparsers(dest="experiment_command", metavar="SUBCOMMAND")
 
-    r = sub.add_parser("run", help="run (or resume) a session of simulated subjects")
-    r.add_argument("--subjects", type=int, default=None, help="number of subjects (default: config, 9)")
-    r.add_argument("--trials", type=int, default=None, help="trials per subject (default: config, 80)")
+    r = sub.add_parser("run", help="run (or resume) a session of simulated subjects",
+                       description="Runs (or, with --resume, continues) a session: every subject's trials, "
+                                   "written trial by trial into the session directory.")
+    r.add_argument("--subjects", type=_positive_int, default=None, help="number of subjects (default: config, 9)")
+    r.add_argument("--trials", type=_positive_int, default=None, help="trials per subject (default: config, 80)")
     r.add_argument("--backend", choices=["inproc", "lcm"], default="inproc",
                    help="inproc: in-process pipeline on a simulated clock (default); lcm: the running distributed system")
     r.add_argument("--out", type=Path, default=None, help="session directory (default: sessions/<UTC time>)")
     r.add_argument("--resume", action="store_true", help="continue the interrupted session in --out")
-    r.add_argument("--config", type=Path, default=None, help="TOML file merged over configs/experiment/default.toml")
+    r.add_argument("--config", default=None, metavar="NAME|PATH",
+                   help="a shipped experiment config (" + (", ".join(config_names("experiment")) or "none") +
+                        ") or a TOML file, merged over configs/experiment/default.toml")
+    r.add_argument("--lcm-url", default=None, metavar="URL",
+                   help="--backend lcm: LCM provider URL (default: the config's [lcm] url, else $LCM_DEFAULT_URL, "
+                        "else udpm://239.255.76.67:7667?ttl=0)")
+    r.add_argument("--allow-routed-ttl", action="store_true",
+                   help="allow a udpm URL with ttl above 1 (bus traffic that crosses routers)")
     r.add_argument("--mode", choices=["gamepad", "bmi"], default=None, help="protocol mode (default: config)")
     r.add_argument("--seed", type=int, default=None, help="session seed (default: config)")
     r.add_argument("--plant", choices=["wam", "kinematic"], default=None,
                    help="inproc plant (default: the simulated WAM when built, else the kinematic palm)")
-    r.add_argument("--workers", type=int, default=None, help="processes (default: CPUs)")
+    r.add_argument("--workers", type=_positive_int, default=None, help="processes (default: CPUs)")
     r.add_argument("--report", action="store_true", help="write the report when the session completes")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
 
-    s = sub.add_parser("score", help="recompute the scores of a session from its samples and print the statistics")
-    s.add_argument("dir", type=Path)
+    s = sub.add_parser("score", help="recompute the scores of a session from its samples and print the statistics",
+                       description="Recomputes every trial's translational and rotational deviation from its "
+                                   "recorded samples, rewrites trials.csv and prints the statistics by "
+                                   "assistance level.")
+    s.add_argument("dir", type=Path, metavar="DIR", help="session directory")
     s.set_defaults(func=_score)
 
-    rep = sub.add_parser("report", help="write figures and report.md of a session")
-    rep.add_argument("dir", type=Path)
+    rep = sub.add_parser("report", help="write figures and report.md of a session",
+                         description="Writes the session's figures (error by assistance level, a replayed "
+                                     "trial, c_tau over trials) and report.md beside the paper's results.")
+    rep.add_argument("dir", type=Path, metavar="DIR", help="session directory")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
     rep.set_defaults(func=_report)
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
 
@@ -64,14 +93,21 @@ def _run(args) -> int:
     cfg = _config(args)
     out = args.out or Path("sessions") / time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
     t0 = time.perf_counter()
+    if args.backend != "lcm" and (args.lcm_url or args.allow_routed_ttl):
+        raise ValueError("--lcm-url/--allow-routed-ttl: only with --backend lcm (the inproc backend uses no bus)")
     if args.backend == "lcm":
         try:
             import psvf_lcm  # noqa: F401
             from psvf.runtime import launch  # noqa: F401
         except ImportError as e:
             raise SystemExit(f"--backend lcm needs the distributed runtime (psvf_lcm, psvf.runtime.launch) built: {e}")
+        from psvf import _schema
         from psvf.experiment import lcm_backend
-        lcm_backend.run_session(cfg, str(out), resume=args.resume, progress=not args.quiet)
+        url = _schema.resolve_lcm_url(args.lcm_url, cfg.get("lcm", {}).get("url"),
+                                      allow_routed_ttl=args.allow_routed_ttl or cfg.get("lcm", {}).get("allow_routed_ttl", False),
+                                      config_source="experiment config: lcm.url")
+        lcm_backend.run_session(cfg, str(out), resume=args.resume, progress=not args.quiet, url=url,
+                                allow_routed_ttl=True)  # url: checked above
     else:
         from psvf.experiment.runner import run_session
         run_session(cfg, str(out), plant=args.plant, resume=args.resume, workers=args.workers,
@@ -124,7 +160,7 @@ def _report(args) -> int:
     from psvf.experiment.session import Session
     if not Session(args.dir).exists():
         raise SystemExit(f"{args.dir}: no session (manifest.json missing)")
-    print(write_report(args.dir))
+    print(write_report(args.dir, progress=not args.quiet))
     return 0
 
 

@@ -6,13 +6,64 @@ user file and dotted overrides on top, and validates the result.
 from __future__ import annotations
 
 import copy
-import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
-from .._resources import shipped_file
+from .. import _schema as sc
+from .._resources import resolve_config, shipped_file
 
-__all__ = ["DEFAULT_CONFIG", "load_config", "validate", "deep_merge", "repo_root"]
+__all__ = ["DEFAULT_CONFIG", "SCHEMA", "load_config", "validate", "deep_merge", "repo_root"]
+
+_F, _I, _B = sc.Float, sc.Int, sc.Bool
+_UNIT = dict(min=0.0, max=1.0)
+_VEC3 = sc.List(sc.Float(), length=3)
+
+#: Every key an experiment config may hold (the defaults are configs/experiment/default.toml);
+#: ranges of single values here, relations between values in validate().
+SCHEMA = sc.Table({
+    "session": sc.Table({
+        "seed": _I(min=0), "subjects": _I(min=1, max=1000), "trials_per_subject": _I(min=1, max=100_000),
+        "mode": sc.Str(choices=("gamepad", "bmi")),
+    }),
+    "timing": sc.Table({
+        "input_period": _F(min=0, min_open=True), "control_rate": _I(min=1),
+        "timeout_min": _F(min=0, min_open=True), "timeout_max": _F(min=0, min_open=True),
+    }),
+    "c_tau": sc.Table({
+        "start": _F(**_UNIT), "end": _F(**_UNIT), "full_at_trial": _I(min=1),
+        "adaptive": sc.Table({
+            "start": _F(**_UNIT), "window": _I(min=1), "hold": _I(min=0), "raise_above": _F(**_UNIT),
+            "lower_below": _F(**_UNIT), "step_up": _F(**_UNIT), "step_down": _F(**_UNIT), "floor": _F(**_UNIT),
+            "target_low": _F(**_UNIT), "ceiling": _F(**_UNIT),
+        }),
+    }),
+    "target": sc.Table({
+        "region_radius": _F(min=0, min_open=True), "region_angle_deg": _F(min=0, max=180, min_open=True, max_open=True),
+        "standoff": _F(min=0), "boundary_points": _I(min=1, max=63), "boundary_orientations": _I(min=1, max=63),
+    }),
+    "workspace": sc.Table({
+        "home_position": _VEC3, "home_rotvec_deg": _VEC3,
+        "linear_targets": sc.List(_VEC3, min_len=1), "rotational_targets_deg": sc.List(_VEC3, min_len=1),
+        "denso_base_position": _VEC3, "denso_base_rotvec_deg": _VEC3, "cylinder_grip_rotvec_deg": _VEC3,
+        "cylinder_radius": _F(min=0, min_open=True), "cylinder_height": _F(min=0, min_open=True),
+    }),
+    "input": sc.Table({
+        "max_linear_speed": _F(min=0, min_open=True), "max_angular_speed": _F(min=0, min_open=True),
+        "corner_axis": _VEC3,
+    }),
+    "fixture": sc.Table({"method": sc.Str(choices=("greedy", "cone"))}),
+    "bmi": sc.Table({
+        "signal_gain": _F(min=0), "noise_std": _F(min=0), "drift_std": _F(min=0),
+        "drift_time": _F(min=0, min_open=True),
+    }),
+    "stats": sc.Table({
+        "levels": sc.List(sc.Str(nonempty=True), min_len=1), "edges": sc.List(_F(), min_len=2),
+        "none_from": _F(**_UNIT), "alpha": _F(min=0, max=1, min_open=True, max_open=True),
+        "test": sc.Str(choices=("mannwhitneyu",)),
+    }),
+    "sampling": sc.Table({"store_control_rate": _B()}),
+    "lcm": sc.LCM_TABLE,   # the bus of --backend lcm
+})
 
 
 def repo_root() -> Path:
@@ -47,16 +98,23 @@ def _set_dotted(cfg: dict, key: str, value: Any) -> None:
 
 
 def load_config(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> dict:
-    """Loads the default protocol, merges the TOML file ``path`` (if given) and the dotted
-    ``overrides`` (e.g. ``{"session.subjects": 2}``), validates and returns the dict."""
-    with open(DEFAULT_CONFIG, "rb") as f:
-        cfg = tomllib.load(f)
+    """Loads the default protocol, merges the TOML file ``path`` (if given: a path or a shipped
+    name, e.g. ``"default"``) and the dotted ``overrides`` (e.g. ``{"session.subjects": 2}``),
+    checks and returns the dict. Every error is a ValueError (psvf._schema.ConfigError) naming the
+    file, the key and, where known, the line."""
+    cfg = sc.load_toml(DEFAULT_CONFIG, SCHEMA)
+    source = str(DEFAULT_CONFIG)
     if path is not None:
-        with open(path, "rb") as f:
-            cfg = deep_merge(cfg, tomllib.load(f))
+        path = resolve_config("experiment", path)
+        cfg = deep_merge(cfg, sc.load_toml(path, SCHEMA))
+        source = str(path)
     for k, v in (overrides or {}).items():
         _set_dotted(cfg, k, v)
-    validate(cfg)
+    cfg = sc.check(cfg, SCHEMA, source if not overrides else f"{source} with {', '.join(overrides)}")
+    try:
+        validate(cfg)
+    except ValueError as e:
+        raise sc.ConfigError(str(e), source) from None
     return cfg
 
 

@@ -18,7 +18,6 @@ The trial table, samples and manifest are the same as for ``inproc`` (files fsyn
 """
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
 from typing import Mapping
@@ -268,7 +267,7 @@ def launch_config(cfg: Mapping, url: str):
     inp = cfg["input"]
     corners = (m / np.linalg.norm(m, axis=0)).flatten(order="F")
     return LaunchConfig.from_dict({
-        "lcm": {"url": url},
+        "lcm": {"url": url, "allow_routed_ttl": True},   # url: checked by run_session
         "launch": {"healthy_timeout": 30.0, "shutdown_timeout": 3.0},
         "processes": {
             "hal": {"binary": "psvf-hal", "args": ["--arm", "sim", "--positioner", "sim", "--input", "none"]},
@@ -300,12 +299,17 @@ def _wait_healthy(launcher, pipe: LcmPipeline) -> None:
     raise RuntimeError(f"lcm backend: the runtime did not become healthy: {states}")
 
 
-def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = True, url: str | None = None) -> None:
-    """Runs (or resumes) a session on the distributed runtime in real time."""
+def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = True, url: str | None = None,
+                allow_routed_ttl: bool = False) -> None:
+    """Runs (or resumes) a session on the distributed runtime in real time, on the bus ``url``
+    (else the config's ``[lcm] url``, else ``$LCM_DEFAULT_URL``, else the default)."""
+    from psvf._schema import resolve_lcm_url
     from psvf.experiment.session import Session
-    from psvf.runtime import paths
 
-    url = url or os.environ.get("PSVF_LCM_URL", paths.DEFAULT_URL)
+    # the bus rule: url (--lcm-url), else [lcm] url, else $LCM_DEFAULT_URL (or the deprecated
+    # $PSVF_LCM_URL), else the default
+    lcm = cfg.get("lcm", {})
+    url = resolve_lcm_url(url, lcm.get("url"), allow_routed_ttl=allow_routed_ttl or lcm.get("allow_routed_ttl", False))
     session = Session(out, durable=True)
     try:
         _run_session(cfg, session, resume, progress, url)

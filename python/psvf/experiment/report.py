@@ -173,8 +173,18 @@ def _fmt_lv(x, scale, unit):
     return "–" if not np.isfinite(x) else f"{x * scale:.2f} {unit}"
 
 
-def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") -> Path:
-    """Writes figures/ and report.md into the session directory; returns the report path."""
+def write_report(out: str | Path, plant: str | None = None, impl: str = "auto", progress: bool = False) -> Path:
+    """Writes figures/ and report.md into the session directory; returns the report path.
+    ``progress``: a progress bar (tqdm, on stderr) over the steps."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=6, desc="report", unit="step", disable=not progress)
+
+    def step(what: str) -> None:
+        bar.set_postfix_str(what)
+        bar.update(1)
+
+    bar.set_postfix_str("statistics")
     session = Session(out)
     m = session.manifest()
     cfg = m["config"]
@@ -182,12 +192,18 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
     st = cfg["stats"]
     summ = stats.summary(rows, st)
     figdir = session.path / "figures"
+    step("translational error figure")
     f8 = error_vs_ctau(summ, "trans_dev", figdir / "error_vs_ctau_translational.png")
+    step("rotational error figure")
     f9 = error_vs_ctau(summ, "rot_dev", figdir / "error_vs_ctau_rotational.png")
+    step("replaying a trial at 3 c_tau")
     pick = pick_replay_trial(rows)
     rep = replay_trial(session, cfg, int(pick["subject"]), int(pick["trial"]), plant=plant, impl=impl)
+    step("replay figure")
     f7 = replay_figure(rep, figdir / "replay_trajectories.png")
+    step("c_tau figure")
     fc = ctau_over_trials(rows, figdir / "ctau_over_trials.png")
+    step("report.md")
     levels = summ["levels"]
     L = []
     L.append(f"# Grasping experiment report — {session.path.name}\n")
@@ -283,6 +299,7 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
     path = session.path / "report.md"
     from psvf.experiment.session import atomic_write_text
     atomic_write_text(path, "\n".join(L) + "\n")
+    bar.close()
     return path
 
 

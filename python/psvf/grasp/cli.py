@@ -15,7 +15,11 @@ def register(subparsers) -> None:
                     "DIR/steps.csv, DIR/table.md and PNG figures.")
     p.add_argument("--seeds", type=int, default=None, help="number of command seeds 0..N-1 (default: config, 10)")
     p.add_argument("--out", default="out/grasp", help="output directory (default: %(default)s)")
-    p.add_argument("--config", default=None, help="grasp config TOML (default: configs/grasp/mug.toml)")
+    from .._resources import config_names
+
+    p.add_argument("--config", default=None, metavar="NAME|PATH",
+                   help="a shipped grasp config (" + (", ".join(config_names("grasp")) or "none") +
+                        ") or a TOML file (default: mug)")
     p.add_argument("--grasps", default=None, help="grasp pose list (default: data/grasp/mug_grasps.txt)")
     p.add_argument("--methods", default="greedy,cone", help="comma-separated methods (default: %(default)s)")
     p.add_argument("--threads", type=int, default=0, help="worker threads (default: all cores)")
@@ -35,10 +39,7 @@ def run(args: argparse.Namespace) -> int:
     bad = [m for m in methods if m not in METHODS]
     if not methods or bad:
         raise SystemExit(f"--methods: expected a comma-separated list of {', '.join(METHODS)}, got {args.methods!r}")
-    try:
-        cfg = load_config(args.config)
-    except (OSError, ValueError, TypeError) as err:
-        raise SystemExit(f"--config: cannot read {args.config or 'the default config'}: {err}") from None
+    cfg = load_config(args.config)   # a ConfigError names the file, the key and the line
     try:
         poses = GraspPoses.load(args.grasps)
     except (OSError, ValueError) as err:

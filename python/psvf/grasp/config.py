@@ -4,13 +4,13 @@ Every length is in metres and every angle in radians.
 """
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
 
-from .._resources import shipped_file
+from .. import _schema as sc
+from .._resources import resolve_config, shipped_file
 
 #: The repository root (this file is python/psvf/grasp/config.py).
 REPO_ROOT = Path(__file__).resolve().parents[3]
@@ -89,26 +89,50 @@ class GraspConfig:
     sim: SimConfig = field(default_factory=SimConfig)
 
 
-def _section(cls, table: dict, name: str):
-    known = {f.name for f in fields(cls)}
-    unknown = set(table) - known
-    if unknown:
-        raise ValueError(f"config section [{name}]: unknown keys {sorted(unknown)}")
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
-    return cls(**values)
+_POS = dict(min=0.0, min_open=True)
+#: Ranges beyond "a finite number" / "an integer" (the rest is typed from the dataclasses' defaults).
+_RANGES = {
+    "mug": {k: sc.Float(**_POS) for k in ("body_radius", "body_height", "handle_major_radius",
+                                          "handle_minor_radius")},
+    "hand": {"reach": sc.Float(**_POS), "max_aperture": sc.Float(**_POS), "min_width": sc.Float(min=0.0),
+             "friction": sc.Float(min=0.0)},
+    "generator": {"seed": sc.Int(min=0), "standoff": sc.Float(min=0.0), "rim_margin": sc.Float(min=0.0),
+                  "march_step": sc.Float(**_POS),
+                  **{k: sc.Int(min=0, max=1_000_000) for k in ("body_candidates", "top_candidates",
+                                                               "handle_candidates")}},
+    "sim": {"steps": sc.Int(min=1, max=10_000_000), "command_bound": sc.Float(**_POS),
+            "step_size": sc.Float(**_POS), "rot_scale": sc.Float(**_POS), "position_tolerance": sc.Float(**_POS),
+            "orientation_tolerance": sc.Float(**_POS), "cm_per_unit": sc.Float(**_POS),
+            "seeds": sc.Int(min=1, max=100_000), "c_taus": sc.List(sc.Float(0.0, 1.0), min_len=1)},
+}
+_SECTIONS = {"mug": MugConfig, "hand": HandConfig, "generator": GeneratorConfig, "sim": SimConfig}
+
+
+def _spec_of(default):
+    if isinstance(default, bool):
+        return sc.Bool()
+    if isinstance(default, int):
+        return sc.Int()
+    if isinstance(default, float):
+        return sc.Float()
+    if isinstance(default, tuple):
+        return sc.List(sc.Float(), length=len(default))
+    return sc.Anything()
+
+
+#: Every key a grasp config may hold.
+SCHEMA = sc.Table({
+    name: sc.Table({f.name: _RANGES[name].get(f.name) or _spec_of(f.default) for f in fields(cls)})
+    for name, cls in _SECTIONS.items()
+})
 
 
 def load_config(path: str | Path | None = None) -> GraspConfig:
-    """Reads a grasp configuration (TOML); missing keys take the defaults above."""
-    path = Path(path) if path is not None else DEFAULT_CONFIG
-    with open(path, "rb") as fh:
-        data = tomllib.load(fh)
-    unknown = set(data) - {"mug", "hand", "generator", "sim"}
-    if unknown:
-        raise ValueError(f"config {path}: unknown sections {sorted(unknown)}")
-    return GraspConfig(
-        mug=_section(MugConfig, data.get("mug", {}), "mug"),
-        hand=_section(HandConfig, data.get("hand", {}), "hand"),
-        generator=_section(GeneratorConfig, data.get("generator", {}), "generator"),
-        sim=_section(SimConfig, data.get("sim", {}), "sim"),
-    )
+    """Reads a grasp configuration (TOML: a path or a shipped name, e.g. ``"mug"``); missing keys
+    take the defaults above. Every error is a ValueError (psvf._schema.ConfigError) naming the
+    file, the key and its line."""
+    path = resolve_config("grasp", path) if path is not None else DEFAULT_CONFIG
+    data = sc.load_toml(path, SCHEMA)
+    return GraspConfig(**{name: cls(**{k: tuple(v) if isinstance(v, list) else v
+                                       for k, v in data.get(name, {}).items()})
+                          for name, cls in _SECTIONS.items()})

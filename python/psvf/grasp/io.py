@@ -35,7 +35,7 @@ def read_pose_list(path: str | Path, units: str = "m", quat_order: str = "xyzw")
         raise ValueError(f"units: expected 'm' or 'mm', got {units!r}")
     if quat_order not in ("xyzw", "wxyz"):
         raise ValueError(f"quat_order: expected 'xyzw' or 'wxyz', got {quat_order!r}")
-    pos, quat, region = [], [], []
+    pos, quat, region, linenos = [], [], [], []
     for lineno, raw in enumerate(Path(path).read_text().splitlines(), 1):
         line = raw.strip()
         if not line or line.startswith("#"):
@@ -50,6 +50,7 @@ def read_pose_list(path: str | Path, units: str = "m", quat_order: str = "xyzw")
                 pos.append(np.array(xyz) * 1e-3)
                 quat.append(np.array(wxyz[1:] + wxyz[:1]))
                 region.append(-1)
+                linenos.append(lineno)
                 continue
             vals = line.replace(",", " ").split()
             if len(vals) not in (7, 8):
@@ -62,13 +63,17 @@ def read_pose_list(path: str | Path, units: str = "m", quat_order: str = "xyzw")
         q = np.array(nums[3:7])
         quat.append(q if quat_order == "xyzw" else np.roll(q, -1))
         region.append(reg)
+        linenos.append(lineno)
     if not pos:
         raise ValueError(f"{path}: no poses")
     positions, quats = np.array(pos), np.array(quat)
-    if not np.all(np.isfinite(positions)) or not np.all(np.isfinite(quats)):
-        raise ValueError(f"{path}: non-finite values")
-    if np.any(np.linalg.norm(quats, axis=1) < 1e-9):
-        raise ValueError(f"{path}: zero quaternion")
+    bad = ~(np.isfinite(positions).all(axis=1) & np.isfinite(quats).all(axis=1))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"{path}:{linenos[i]}: non-finite values in pose line")
+    zero = np.linalg.norm(quats, axis=1) < 1e-9
+    if zero.any():
+        raise ValueError(f"{path}:{linenos[int(np.argmax(zero))]}: zero quaternion")
     reg = np.array(region)
     return positions, _canonical(quats), (reg if np.all(reg >= 0) else None)
 

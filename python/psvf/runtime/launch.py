@@ -36,14 +36,32 @@ import subprocess
 import sys
 import threading
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import lcm
 import psvf_lcm
 
+from .. import _schema as sc
+from .._resources import config_names, resolve_config
 from . import messages, paths
+
+#: What a launch config may hold (see the module docstring); unknown keys are errors.
+LAUNCH_SCHEMA = sc.Table({
+    "lcm": sc.LCM_TABLE,
+    "launch": sc.Table({
+        "healthy_timeout": sc.Float(min=0, min_open=True, doc="s to wait for every process to be healthy"),
+        "shutdown_timeout": sc.Float(min=0, doc="s between SIGTERM and SIGKILL"),
+    }),
+    "processes": sc.MapOf(sc.Table({
+        "binary": sc.Str(nonempty=True, doc="psvf-hal, psvf-wam-control, psvf-fixture or a path"),
+        "args": sc.List(sc.Str(), doc="command-line arguments"),
+        "status": sc.Str(nonempty=True, doc="name on the status channel (default: the binary)"),
+    }, required=("binary",)), min_len=1),
+    # the values are checked by target_set_from_trial
+    "trial": sc.Table({k: sc.Anything() for k in
+                       ("trial_id", "c_tau", "method", "points", "cube", "orientations")}),
+})
 
 _PR_SET_PDEATHSIG = 1
 
@@ -82,34 +100,39 @@ class LaunchConfig:
     healthy_timeout: float = 20.0
     shutdown_timeout: float = 3.0
     trial: dict | None = None
+    #: ``[lcm] url`` as written in the config (None: not given), ``[lcm] allow_routed_ttl``, the file
+    config_url: str | None = None
+    allow_routed_ttl: bool = False
+    source: str = "<dict>"
 
     @staticmethod
-    def load(path: str | Path) -> "LaunchConfig":
-        """Reads a TOML launch config; ValueError naming the file and the bad entry."""
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text())
-        except (OSError, tomllib.TOMLDecodeError) as e:
-            raise ValueError(f"launch config {path}: {e}") from e
-        return LaunchConfig.from_dict(data, str(path))
+    def load(path: str | Path, lcm_url: str | None = None, allow_routed_ttl: bool = False) -> "LaunchConfig":
+        """Reads a TOML launch config (a path, or a shipped name: ``"sim"``); ValueError
+        (psvf._schema.ConfigError) naming the file, the bad key and its line. ``lcm_url`` and
+        ``allow_routed_ttl`` are the command line's (see from_dict)."""
+        path = resolve_config("runtime", path, option="launch config")
+        return LaunchConfig.from_dict(sc.load_toml(path, LAUNCH_SCHEMA), str(path), lcm_url, allow_routed_ttl)
 
     @staticmethod
-    def from_dict(data: dict, source: str = "<dict>") -> "LaunchConfig":
-        cfg = LaunchConfig()
-        cfg.url = data.get("lcm", {}).get("url", cfg.url)
+    def from_dict(data: dict, source: str = "<dict>", lcm_url: str | None = None,
+                  allow_routed_ttl: bool = False) -> "LaunchConfig":
+        """The config of a parsed TOML table, checked against LAUNCH_SCHEMA. The URL follows the
+        bus rule: ``lcm_url`` (``--lcm-url``), else ``[lcm] url``, else ``$LCM_DEFAULT_URL``, else
+        the default; a ttl above 1 needs ``allow_routed_ttl`` or ``[lcm] allow_routed_ttl``."""
+        if not data.get("processes"):
+            raise sc.ConfigError("no [processes.*] tables", source)
+        data = sc.check(data, LAUNCH_SCHEMA, source)
+        cfg = LaunchConfig(source=source)
+        lcm_table = data.get("lcm", {})
+        cfg.config_url = lcm_table.get("url")
+        cfg.allow_routed_ttl = lcm_table.get("allow_routed_ttl", False)
+        cfg.url = sc.resolve_lcm_url(lcm_url, cfg.config_url, allow_routed_ttl=cfg.allow_routed_ttl or allow_routed_ttl,
+                                     config_source=f"{source}: lcm.url")
         launch = data.get("launch", {})
-        cfg.healthy_timeout = float(launch.get("healthy_timeout", cfg.healthy_timeout))
-        cfg.shutdown_timeout = float(launch.get("shutdown_timeout", cfg.shutdown_timeout))
-        procs = data.get("processes", {})
-        if not procs:
-            raise ValueError(f"launch config {source}: no [processes.*] tables")
-        for name, p in procs.items():
-            if "binary" not in p:
-                raise ValueError(f"launch config {source}: processes.{name} has no 'binary'")
-            args = p.get("args", [])
-            if not isinstance(args, list) or not all(isinstance(a, str) for a in args):
-                raise ValueError(f"launch config {source}: processes.{name}.args must be a list of strings")
-            cfg.processes.append(ProcessSpec(name, p["binary"], list(args), p.get("status", p["binary"])))
+        cfg.healthy_timeout = launch.get("healthy_timeout", cfg.healthy_timeout)
+        cfg.shutdown_timeout = launch.get("shutdown_timeout", cfg.shutdown_timeout)
+        for name, p in data["processes"].items():
+            cfg.processes.append(ProcessSpec(name, p["binary"], list(p.get("args", [])), p.get("status", p["binary"])))
         cfg.trial = data.get("trial")
         return cfg
 
@@ -304,10 +327,32 @@ class Launcher:
                 signal.signal(s, h)
 
 
+def list_configs(out=sys.stdout) -> None:
+    """Prints the shipped launch configs: name, then the first line of the file's comment."""
+    for name in config_names("runtime"):
+        first = ""
+        for line in resolve_config("runtime", name).read_text().splitlines():
+            if line.startswith("#"):
+                first = line.lstrip("#").strip().rstrip(":,.")
+                break
+        print(f"{name:12s} {first}", file=out)
+
+
 def main_launch(args) -> int:
-    cfg = LaunchConfig.load(args.config)
-    if args.lcm_url:
-        cfg.url = args.lcm_url
+    if args.list:
+        list_configs()
+        return 0
+    cfg = LaunchConfig.load(args.config, args.lcm_url, args.allow_routed_ttl)
     if args.healthy_timeout is not None:
+        if not args.healthy_timeout > 0:
+            raise ValueError(f"--healthy-timeout: must be > 0, got {args.healthy_timeout}")
         cfg.healthy_timeout = args.healthy_timeout
+    if args.duration < 0:
+        raise ValueError(f"--duration: must be >= 0, got {args.duration}")
+    for p in cfg.processes:  # every binary found before anything starts
+        try:
+            paths.find_binary(p.binary)
+        except FileNotFoundError as e:
+            raise sc.ConfigError(str(e), cfg.source, f"processes.{p.name}.binary") from None
+    print(f"[psvf launch] config {cfg.source}, bus {cfg.url}", file=sys.stderr, flush=True)
     return Launcher(cfg, record=args.record).run(duration=args.duration)

@@ -107,6 +107,27 @@ def find_lcm_jar() -> Path:
                             "(run scripts/bootstrap)")
 
 
+#: The jars of LCM's Java tools in the PyPI ``lcm`` package (``site-packages/share/java``).
+_PYPI_JARS = ("lcm.jar", "jchart2d-3.2.2.jar", "xmlgraphics-commons-1.3.1.jar", "jide-oss-2.9.7.jar")
+
+
+def lcm_java_jars() -> list[str]:
+    """LCM's own jars for lcm-spy: Debian's (liblcm-java) when installed, else the copies the PyPI
+    ``lcm`` package ships; FileNotFoundError naming both places when neither is there."""
+    if all(Path(j).is_file() for j in SYSTEM_JARS):
+        return list(SYSTEM_JARS)
+    try:
+        import lcm
+
+        share = Path(lcm.__file__).resolve().parent.parent / "share" / "java"
+    except ImportError:
+        share = None
+    if share is not None and all((share / j).is_file() for j in _PYPI_JARS):
+        return [str(share / j) for j in _PYPI_JARS]
+    raise FileNotFoundError(f"lcm.jar: neither {', '.join(SYSTEM_JARS)} (Debian: apt-get install liblcm-java "
+                            f"libjchart2d-java) nor the PyPI lcm package's share/java ({share})")
+
+
 def spy_classpath() -> str:
-    """Class path for lcm-spy: the system LCM jars plus the project's types."""
-    return os.pathsep.join([*SYSTEM_JARS, str(find_lcm_jar())])
+    """Class path for lcm-spy: the LCM jars plus the project's types."""
+    return os.pathsep.join([*lcm_java_jars(), str(find_lcm_jar())])

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -11,12 +12,31 @@ from . import paths
 def spy_command(url: str | None = None) -> list[str]:
     """The java command line that runs lcm-spy with psvf_lcm.jar on the class path.
 
-    Debian's /usr/bin/lcm-spy does not start on Java 17, so lcm.spy.Spy is run directly.
+    Debian's /usr/bin/lcm-spy does not start on Java 17, and the PyPI lcm package's lcm-spy does
+    not know the psvf types, so lcm.spy.Spy is run directly.
     """
     cmd = ["java", "-Djava.net.preferIPv4Stack=true", "-cp", paths.spy_classpath(), "lcm.spy.Spy"]
     if url:
         cmd += ["--lcm-url", url]
     return cmd
+
+
+def lcm_spy_main() -> None:
+    """The ``lcm-spy`` command the psvf package installs in its environment's ``bin/``, in place of
+    the PyPI lcm package's (which has no psvf types): lcm.spy.Spy with psvf_lcm.jar, the arguments
+    passed through. Replaces this process with java, so signals reach lcm-spy itself."""
+    try:
+        cmd = spy_command() + sys.argv[1:]
+        os.execvp(cmd[0], cmd)
+    except OSError as e:
+        print(f"lcm-spy: error: {e}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
+def has_display(environ=None) -> bool:
+    """Whether a GUI can open: $DISPLAY (X11) or $WAYLAND_DISPLAY is set."""
+    env = os.environ if environ is None else environ
+    return bool(env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"))
 
 
 # Runs "$@" in the background and, on SIGTERM/SIGINT/SIGHUP, sends SIGTERM to its whole process
@@ -53,12 +73,21 @@ def main_spy(args) -> int:
 
     from .launch import child_setup_for_this_process
 
-    cmd = spy_command(args.lcm_url)
+    from .._schema import resolve_lcm_url
+
+    cmd = spy_command(resolve_lcm_url(args.lcm_url, allow_routed_ttl=args.allow_routed_ttl))
     if args.headless:
         cmd = ["xvfb-run", "-a", *cmd]
     if args.print_command:
         print(" ".join(cmd))
         return 0
+    if not args.headless and not has_display():
+        raise ValueError("no display to open lcm-spy on ($DISPLAY is not set): use psvf spy --headless "
+                         "(a virtual X server, xvfb-run), or set DISPLAY")
+    for tool in cmd[:1]:
+        if shutil.which(tool) is None:
+            raise FileNotFoundError(f"{tool}: not on PATH (Debian: apt-get install "
+                                    f"{'xvfb' if tool == 'xvfb-run' else 'default-jre'})")
     child = subprocess.Popen(["sh", "-c", _GROUP_GUARD, "psvf-spy", *cmd], start_new_session=True,
                              preexec_fn=child_setup_for_this_process())
 
@@ -98,7 +127,10 @@ def main_record(args) -> int:
     closed, and the logger never outlives this command."""
     import signal
 
-    cmd = record_command(args.output, args.lcm_url, args.channels)
+    from .._schema import resolve_lcm_url
+
+    cmd = record_command(args.output, resolve_lcm_url(args.lcm_url, allow_routed_ttl=args.allow_routed_ttl),
+                         args.channels)
     print(f"[psvf record] {' '.join(cmd)} (Ctrl-C to stop)", file=sys.stderr)
     child = subprocess.Popen(cmd)
 
@@ -133,7 +165,9 @@ def main_estop(args) -> int:
     m.reset = bool(args.reset)
     m.source = "psvf estop"
     m.reason = args.reason or ""
-    lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
+    from .._schema import resolve_lcm_url
+
+    lc = lcm.LCM(resolve_lcm_url(args.lcm_url, allow_routed_ttl=args.allow_routed_ttl))
     for _ in range(3):  # UDP: say it three times
         lc.publish("PSVF_ESTOP", m.encode())
         time.sleep(0.01)

@@ -114,6 +114,14 @@ Reject safe_decode(const void* data, int size, T& out) noexcept {
   return Reject::kNone;
 }
 
+/// The bus when nothing names one: UDP multicast that stays on this host.
+inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
+
+/// The one rule by which every psvf binary picks the bus: `url` (the `--lcm-url` option) when
+/// not empty, else `$LCM_DEFAULT_URL`, else the deprecated `$PSVF_LCM_URL` (with a warning on
+/// stderr), else kDefaultLcmUrl. (The Python side: psvf._schema.resolve_lcm_url.)
+std::string resolve_lcm_url(const std::string& url);
+
 /// An LCM connection with guarded, counted subscriptions.
 ///
 /// Handlers run in the thread that calls handle_until()/handle_for(). A message that
@@ -123,7 +131,7 @@ class Bus {
  public:
   /// Messages LCM queues per subscription before it drops the oldest (LCM's default is 30).
   static constexpr int kQueueCapacity = 256;
-  /// \param[in] url  LCM provider URL, e.g. "udpm://239.255.76.67:7667?ttl=0" ("" = LCM default)
+  /// \param[in] url  LCM provider URL, e.g. "udpm://239.255.76.67:7667?ttl=0" ("" = resolve_lcm_url's rule)
   /// Throws std::runtime_error if LCM cannot be initialised.
   explicit Bus(const std::string& url);
   ~Bus();
