@@ -13,7 +13,7 @@ import lcm
 import psvf_lcm
 import pytest
 
-from psvf._schema import DEFAULT_LCM_URL
+DEFAULT_LCM_URL = "udpm://239.255.76.67:7667?ttl=0"   # LCM's own default, written out
 from psvf.runtime import messages, paths
 from psvf.runtime.launch import LaunchConfig
 from runtime_support import Collector, private_url, wait_for

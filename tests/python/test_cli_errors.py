@@ -87,6 +87,14 @@ def test_a_bad_grasp_pose_names_the_line(tmp_path):
                    f"{poses}:3: zero quaternion")
 
 
+def test_a_misspelt_launch_key(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[launch]\nhealty_timeout = 3.0\n[processes.hal]\nbinary = "psvf-hal"\n')
+    one_line_error(psvf("launch", cfg), f"{cfg}:2: launch.healty_timeout: unknown key (did you mean 'healthy_timeout'?)")
+    cfg.write_text('[processes.hal]\nbinary = "psvf-hal"\nargs = "--input sim"\n')
+    one_line_error(psvf("launch", cfg), f"{cfg}:3: processes.hal.args: must be a list of strings")
+
+
 def test_a_missing_launch_config(tmp_path):
     one_line_error(psvf("launch", tmp_path / "nope.toml"), f"{tmp_path / 'nope.toml'}: no such file", "sim")
     one_line_error(psvf("launch", "simm"), "'simm' is neither a file nor a shipped runtime config",
@@ -228,8 +236,11 @@ def test_the_venv_lcm_spy_is_the_one_with_the_psvf_types(tmp_path):
 
 
 def test_demo_without_out_writes_into_the_working_directory(tmp_path):
+    readme_figure = ROOT / "docs" / "img" / "01_cube_fixture.png"
+    before = readme_figure.stat().st_mtime_ns
     r = psvf("demo", cwd=tmp_path, env={"MPLBACKEND": "Agg"})
     assert r.returncode == 0, r.stderr
+    assert readme_figure.stat().st_mtime_ns == before   # the source tree is left alone
     assert (tmp_path / "01_cube_fixture.png").read_bytes()[:4] == b"\x89PNG"
     assert f"wrote {tmp_path / '01_cube_fixture.png'}" in r.stdout
 
