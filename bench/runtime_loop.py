@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import random
 import subprocess
 import sys
 import tempfile
@@ -28,11 +27,11 @@ import time
 
 from tqdm import tqdm
 
-from psvf.runtime import paths
+from psvf.runtime import paths, ports
 
 
 def run(seconds: float, realtime: bool) -> dict:
-    url = f"udpm://239.255.76.67:{random.randint(20000, 59999)}?ttl=0"
+    url = ports.private_url()
     tmp = tempfile.mkdtemp(prefix="psvf_bench_")
     hal_json, wam_json = os.path.join(tmp, "hal.json"), os.path.join(tmp, "wam.json")
     rt = ["--realtime"] if realtime else []

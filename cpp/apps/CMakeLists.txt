@@ -7,10 +7,13 @@ add_library(psvf_bus STATIC
   src/hal_node.cpp
   src/wam_control_node.cpp
   src/fixture_node.cpp
+  src/estop_auth.cpp
 )
 add_library(psvf::bus ALIAS psvf_bus)
 target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_robot Eigen3::Eigen PRIVATE psvf_warnings)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_robot Eigen3::Eigen
+                      PRIVATE OpenSSL::Crypto psvf_warnings)
 
 set(PSVF_APPS)
 foreach(app hal wam-control fixture)

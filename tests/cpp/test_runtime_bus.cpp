@@ -9,6 +9,7 @@
 
 #include "psvf/bus/bus.hpp"
 #include "psvf/bus/validate.hpp"
+#include "runtime_test_util.hpp"
 
 using namespace psvf::bus;
 
@@ -73,9 +74,12 @@ TEST(RuntimeBus, LengthFieldsSitRightAfterTheUtime) {
   s.counter_values = {1};
   s.num_faults = 1;
   s.faults = {"f"};
+  s.num_roles = 2;
+  s.roles = {"WAM_STATE", "TARGET_POSE"};
   auto sb = encode(s);
   EXPECT_EQ(sb[19], 1);
   EXPECT_EQ(sb[23], 1);
+  EXPECT_EQ(sb[27], 2);
   // Valid messages pass the guard.
   EXPECT_TRUE(lengths_fit(js.data(), int(js.size()), wire_lengths<psvf_lcm::joint_state_t>()));
   EXPECT_TRUE(lengths_fit(gb.data(), int(gb.size()), wire_lengths<psvf_lcm::gamepad_t>()));
@@ -202,4 +206,36 @@ TEST(RuntimeBus, SampleStatsPercentiles) {
 TEST(RuntimeBus, StatusChannelNames) {
   EXPECT_EQ(status_channel("psvf-wam-control"), "PSVF_STATUS_PSVF_WAM_CONTROL");
   EXPECT_EQ(status_channel("psvf-hal"), "PSVF_STATUS_PSVF_HAL");
+}
+
+// Test ports never come from the kernel's ephemeral range (where another program's unbound
+// socket can take the port between our draw and LCM's bind), and a port that does not bind
+// is replaced by a new draw.
+TEST(RuntimeTestPorts, DrawnOutsideTheEphemeralRangeAndBindable) {
+  const auto [lo, hi] = ephemeral_port_range();
+  for (int i = 0; i < 500; ++i) {
+    const int p = test_port();
+    ASSERT_TRUE(p >= kLowestTestPort && p <= 65535) << p;
+    ASSERT_TRUE(p < lo || p > hi) << p << " is inside " << lo << "-" << hi;
+  }
+  const std::string url = test_url();
+  const int port = std::stoi(url.substr(url.rfind(':') + 1));
+  EXPECT_TRUE(port < lo || port > hi) << url;
+  EXPECT_NE(url.find("?ttl=0"), std::string::npos);
+}
+
+TEST(RuntimeTestPorts, APortHeldWithoutReuseDoesNotBind) {
+  // What the retry relies on: a port held by a socket without SO_REUSEADDR fails our probe.
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = 0;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  EXPECT_FALSE(udp_port_bindable(ntohs(a.sin_port)));
+  ::close(fd);
+  EXPECT_TRUE(udp_port_bindable(ntohs(a.sin_port)));
 }

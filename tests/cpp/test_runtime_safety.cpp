@@ -3,7 +3,11 @@
 // 500 Hz) and the fixture (twists), and reads the joint commands.
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
 
 #include <atomic>
 #include <chrono>
@@ -40,14 +44,25 @@ struct Rig {
   Eigen::VectorXd q = hal::SimWam::home();
   Eigen::VectorXd qd = Eigen::VectorXd::Zero(7);  // joint velocities the fake HAL reports
   int64_t seq = 0;
+  int64_t hal_instance = 42;  // the instance id the fake HAL's states carry
   int64_t twist_seq = 0;
   using Clock = std::chrono::steady_clock;
   std::map<int64_t, Clock::time_point> state_time;  // seq -> when published
   Clock::time_point last_twist;
   int64_t last_twist_utime = 0;  // its utime (sender's clock, µs)
 
+  std::vector<uint8_t> key = test_key();
+  static WamControlOptions with_key(WamControlOptions o) {
+    if (o.estop_key.empty()) o.estop_key = test_key();
+    return o;
+  }
+  static std::vector<uint8_t> test_key() {
+    std::vector<uint8_t> k(32);
+    for (int i = 0; i < 32; ++i) k[i] = static_cast<uint8_t>(7 * i + 1);
+    return k;
+  }
   explicit Rig(WamControlOptions o = {}) {
-    node = std::make_unique<WamControlNode>(node_bus, o);
+    node = std::make_unique<WamControlNode>(node_bus, with_key(o));
     lc.subscribe(channels::kWamCommand, &Rig::on_cmd, this);
     lc.subscribe(status_channel("psvf-wam-control"), &Rig::on_status, this);
     thread = std::thread([this] { node->run(30.0); });
@@ -68,6 +83,7 @@ struct Rig {
     psvf_lcm::joint_state_t s{};
     s.utime = now_utime();
     s.seq = ++seq;
+    s.instance_id = hal_instance;
     s.num_joints = int(q.size());
     s.position.assign(q.data(), q.data() + q.size());
     s.velocity.assign(qd.data(), qd.data() + qd.size());
@@ -85,13 +101,21 @@ struct Rig {
     last_twist_utime = t.utime;
     lc.publish(channels::kTwist, &t);
   }
-  void estop(bool engaged, bool reset) {
+  /// Publishes an e-stop message; a reset is signed with `signing_key` (default: the node's key).
+  psvf_lcm::estop_t estop(bool engaged, bool reset, const std::vector<uint8_t>* signing_key = nullptr,
+                          int64_t utime = 0) {
     psvf_lcm::estop_t e{};
-    e.utime = now_utime();
+    e.utime = utime ? utime : now_utime();
     e.engaged = engaged;
     e.reset = reset;
     e.source = "test";
+    e.nonce = static_cast<int64_t>(e.utime * 31 + 17);
+    if (reset) {
+      const auto tag = estop_tag(e, signing_key ? *signing_key : key);
+      std::copy(tag.begin(), tag.end(), e.tag);
+    }
     lc.publish(channels::kEstop, &e);
+    return e;
   }
   /// Plays the HAL for `ms` milliseconds: a state every 2 ms, commands collected.
   void run_for(int ms, const std::array<double, 6>* v = nullptr, int twist_every_ms = 30) {
@@ -466,4 +490,193 @@ TEST(RuntimeSafety, HalAppliesOnlyAnswersToItsOwnRecentStates) {
   for (int k = 0; k < 10; ++k) period(-1, seq);
   EXPECT_EQ(bus.counters().get("drop.WAM_COMMAND.stale"), sent);
   EXPECT_GE(bus.counters().get("arm.late_command"), 9);
+}
+
+TEST(RuntimeSafety, EstopResetNeedsTheOperatorsFreshTag) {
+  Rig r;
+  r.run_for(100, &kForward);
+  r.take();
+  r.estop(true, false);
+  r.run_for(60, &kForward);
+  ASSERT_TRUE(all_mode(r.take(), Cmd::MODE_ESTOP, 5));
+  // No tag, a tag under another key, a tag over other content: dropped, counted, still latched.
+  psvf_lcm::estop_t unsigned_reset{};
+  unsigned_reset.utime = now_utime();
+  unsigned_reset.reset = true;
+  unsigned_reset.source = "anyone";
+  r.lc.publish(channels::kEstop, &unsigned_reset);
+  std::vector<uint8_t> other(32, 0x5a);
+  r.estop(false, true, &other);
+  psvf_lcm::estop_t forged = unsigned_reset;
+  const auto tag = estop_tag(forged, r.key);
+  std::copy(tag.begin(), tag.end(), forged.tag);
+  forged.reason = "changed after signing";
+  r.lc.publish(channels::kEstop, &forged);
+  r.run_for(400, &kForward);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_ESTOP, 5));
+  EXPECT_EQ(r.counter("drop.PSVF_ESTOP.unauthorized"), 3);
+  // A signed reset too old (or from the future) for the replay window: dropped as stale.
+  r.estop(false, true, nullptr, now_utime() - 10'000'000);
+  r.estop(false, true, nullptr, now_utime() + 10'000'000);
+  r.run_for(300, &kForward);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_ESTOP, 5));
+  EXPECT_EQ(r.counter("drop.PSVF_ESTOP.stale"), 2);
+  // The operator's fresh reset releases it; replaying that very message later does not.
+  const psvf_lcm::estop_t good = r.estop(false, true);
+  r.run_for(60);
+  r.take();
+  r.run_for(100, &kForward);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_TRACK, 5));
+  r.take();
+  r.estop(true, false);
+  r.run_for(40, &kForward);
+  r.take();
+  r.lc.publish(channels::kEstop, &good);
+  r.run_for(300, &kForward);
+  EXPECT_TRUE(all_mode(r.take(), Cmd::MODE_ESTOP, 5));
+  EXPECT_EQ(r.counter("drop.PSVF_ESTOP.stale"), 3);
+  EXPECT_EQ(r.counter("estop.reset"), 1);
+}
+
+TEST(RuntimeSafety, EstopTagIsHmacSha256) {
+  // RFC 4231, test case 2.
+  const std::string k = "Jefe", d = "what do ya want for nothing?";
+  const auto mac = hmac_sha256(std::vector<uint8_t>(k.begin(), k.end()), std::vector<uint8_t>(d.begin(), d.end()));
+  const uint8_t expected[32] = {0x5b, 0xdc, 0xc1, 0x46, 0xbf, 0x60, 0x75, 0x4e, 0x6a, 0x04, 0x24,
+                                0x26, 0x08, 0x95, 0x75, 0xc7, 0x5a, 0x00, 0x3f, 0x08, 0x9d, 0x27,
+                                0x39, 0x83, 0x9d, 0xec, 0x58, 0xb9, 0x64, 0xec, 0x38, 0x43};
+  ASSERT_EQ(mac.size(), 32u);
+  EXPECT_TRUE(std::equal(mac.begin(), mac.end(), expected));
+  // The tag covers the encoded message with the tag field zeroed: independent of the tag field.
+  psvf_lcm::estop_t m{};
+  m.utime = 123;
+  m.reset = true;
+  m.source = "op";
+  const std::vector<uint8_t> key(32, 1);
+  const auto t0 = estop_tag(m, key);
+  m.tag[0] = 0xff;
+  EXPECT_EQ(estop_tag(m, key), t0);
+  m.nonce = 1;
+  EXPECT_NE(estop_tag(m, key), t0);
+}
+
+TEST(RuntimeSafety, EstopKeyFileMustBeTheOperatorsAlone) {
+  char dir[] = "/tmp/psvf_keyXXXXXX";
+  ASSERT_NE(::mkdtemp(dir), nullptr);
+  const std::string path = std::string(dir) + "/estop.key";
+  auto write = [&](const std::string& text, mode_t mode) {
+    FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+    ::chmod(path.c_str(), mode);
+  };
+  const std::string hex = "000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f\n";
+  write(hex, 0600);
+  const auto key = read_estop_key(path);
+  ASSERT_EQ(key.size(), 32u);
+  EXPECT_EQ(key[0], 0);
+  EXPECT_EQ(key[31], 0x1f);
+  write(hex, 0644);
+  EXPECT_THROW(
+      {
+        try {
+          read_estop_key(path);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("644"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+  write("not a key", 0600);
+  EXPECT_THROW(read_estop_key(path), std::invalid_argument);
+  write("abcd", 0600);
+  EXPECT_THROW(read_estop_key(path), std::invalid_argument);
+  ::unlink(path.c_str());
+  EXPECT_THROW(read_estop_key(path), std::invalid_argument);
+  ::rmdir(dir);
+}
+
+// Two HALs on one bus: the controller answers only the one it locked on to, and moves the lock
+// only after that one has fallen silent (a HAL restarted under a new instance id).
+TEST(RuntimeSafety, ControllerAcceptsStatesOnlyFromTheHalItLockedOnTo) {
+  Rig r;
+  r.run_for(100, &kForward);
+  r.take();
+  int64_t foreign_seq = 100000;
+  auto foreign = [&](int64_t id) {
+    psvf_lcm::joint_state_t s{};
+    s.utime = now_utime();
+    s.seq = ++foreign_seq;
+    s.instance_id = id;
+    s.num_joints = 7;
+    s.position.assign(r.q.data(), r.q.data() + 7);
+    s.velocity.assign(7, 0.0);
+    s.effort.assign(7, 0.0);
+    r.lc.publish(channels::kWamState, &s);
+  };
+  for (int k = 0; k < 100; ++k) {  // interleaved, as two HALs would be
+    r.state();
+    foreign(99);
+    r.lc.handleTimeout(2);
+  }
+  auto next_heartbeat = [&] {  // the counters as of now (no states meanwhile)
+    for (int i = 0; i < 300; ++i) r.lc.handleTimeout(1);
+  };
+  r.run_for(20);
+  auto c = r.take();
+  ASSERT_GT(c.size(), 80u);
+  for (const auto& m : c) EXPECT_LT(m.state_seq, 100000) << "answered a state of the other HAL";
+  next_heartbeat();
+  EXPECT_GE(r.counter("drop.WAM_STATE.foreign"), 90);
+  EXPECT_EQ(r.counter("hal.locked"), 1);
+  r.take();
+  // The locked HAL stops (it has been silent for the heartbeat wait, > 0.1 s); the controller
+  // then follows the new instance.
+  for (int k = 0; k < 50; ++k) {
+    foreign(77);
+    r.lc.handleTimeout(2);
+  }
+  for (int i = 0; i < 20; ++i) r.lc.handleTimeout(1);
+  c = r.take();
+  ASSERT_GT(c.size(), 40u);
+  EXPECT_GT(c.back().state_seq, 100000);
+  next_heartbeat();
+  EXPECT_EQ(r.counter("hal.locked"), 2);
+}
+
+// A second instance of a singleton role refuses to start, naming the one already running; the
+// first runs on and counts the refusal. Roles are per device: a HAL without an arm may join.
+TEST(RuntimeSafety, SecondInstanceOfASingletonRefusesToStart) {
+  const std::string url = test_url();
+  Bus a(url);
+  WamControlNode first(a, WamControlOptions{});
+  std::thread t([&] { first.run(3.0); });
+  Bus b(url);
+  WamControlOptions renamed;
+  renamed.process = "psvf-wam-control-2";  // another name, the same role (WAM_COMMAND)
+  try {
+    WamControlNode second(b, renamed);
+    ADD_FAILURE() << "the second controller started";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("another instance"), std::string::npos) << what;
+    EXPECT_NE(what.find("WAM_COMMAND"), std::string::npos) << what;
+    EXPECT_NE(what.find("psvf-wam-control"), std::string::npos) << what;
+  }
+  Bus c(url);
+  EXPECT_THROW(WamControlNode(c, WamControlOptions{}), std::runtime_error);  // the same name
+
+  Bus h1(url), h2(url), h3(url);
+  HalNode hal(h1, std::make_unique<hal::SimWam>(), nullptr, nullptr, HalOptions{});
+  std::thread th([&] { hal.run(2.0); });
+  HalOptions other;
+  other.process = "psvf-hal-2";
+  EXPECT_THROW(HalNode(h2, std::make_unique<hal::SimWam>(), nullptr, nullptr, other), std::runtime_error);
+  HalOptions no_arm;
+  no_arm.process = "psvf-hal-gamepad";
+  EXPECT_NO_THROW(HalNode(h3, nullptr, nullptr, nullptr, no_arm));
+  th.join();
+  t.join();
+  EXPECT_GE(a.counters().get("singleton.newcomer_refused"), 2);
+  EXPECT_GE(h1.counters().get("singleton.newcomer_refused"), 1);
 }

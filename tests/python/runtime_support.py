@@ -2,8 +2,6 @@
 binaries, and collecting decoded messages in a background thread."""
 from __future__ import annotations
 
-import os
-import random
 import signal
 import subprocess
 import threading
@@ -11,13 +9,13 @@ import time
 
 import lcm
 
-from psvf.runtime import messages, paths
+from psvf.runtime import messages, paths, ports
 
 
 def private_url() -> str:
-    """A multicast URL on a port of its own, so concurrent test runs do not hear each other."""
-    rng = random.Random(os.getpid() ^ time.time_ns())
-    return f"udpm://239.255.76.67:{rng.randint(20000, 59999)}?ttl=0"
+    """A multicast URL on a port of its own, so concurrent test runs do not hear each other:
+    outside the kernel's ephemeral range, and a new port whenever the probe bind fails."""
+    return ports.private_url()
 
 
 class Procs:

@@ -1,6 +1,5 @@
 """A short session on the lcm backend (the distributed runtime in real time) completes and its
 LCM log decodes."""
-import os
 
 import numpy as np
 import pytest
@@ -9,13 +8,14 @@ psvf_lcm = pytest.importorskip("psvf_lcm", reason="the runtime's LCM message pac
 
 from psvf.experiment import config, lcm_backend  # noqa: E402
 from psvf.experiment.session import Session, read_rows  # noqa: E402
+from psvf.runtime import ports  # noqa: E402
 from psvf.runtime.messages import read_log  # noqa: E402
 
 
 def test_short_lcm_session_completes_and_its_log_decodes(tmp_path):
     cfg = config.load_config(overrides={"session.subjects": 1, "session.trials_per_subject": 2,
                                         "timing.timeout_min": 2.0, "timing.timeout_max": 2.5})
-    url = f"udpm://239.255.76.67:{7700 + os.getpid() % 200}?ttl=0"   # away from other sessions on the host
+    url = ports.private_url()   # away from other sessions on the host
     out = tmp_path / "lcm_session"
     lcm_backend.run_session(cfg, str(out), progress=False, url=url)
     s = Session(out)
@@ -65,7 +65,7 @@ def test_ctrl_c_while_resuming_marks_the_session_interrupted(tmp_path, monkeypat
 
     monkeypatch.setattr(Session, "clean_temporaries", ctrl_c)
     with pytest.raises(KeyboardInterrupt):
-        lcm_backend.run_session(cfg, str(out), resume=True, progress=False, url="udpm://239.255.76.67:7999?ttl=0")
+        lcm_backend.run_session(cfg, str(out), resume=True, progress=False, url=ports.private_url())
     m = s.manifest()
     assert calls and m["status"] == "interrupted" and [r["status"] for r in m["runs"]] == ["interrupted"] * 2
     assert (out / "trials.csv").exists()

@@ -15,6 +15,8 @@
 #include <ctime>
 #include <limits>
 #include <numeric>
+#include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "psvf_lcm/estop_t.hpp"
@@ -107,6 +109,8 @@ const char* to_string(Reject r) noexcept {
     case Reject::kNonFinite: return "non_finite";
     case Reject::kOutOfRange: return "out_of_range";
     case Reject::kStale: return "stale";
+    case Reject::kForeign: return "foreign";
+    case Reject::kUnauthorized: return "unauthorized";
   }
   return "unknown";
 }
@@ -153,7 +157,7 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::joint_command_t>() {
   return v;
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::status_t>() {
-  static const std::vector<int> v{13, 5};  // name (≥ 5 bytes) + value (8); fault (≥ 5 bytes)
+  static const std::vector<int> v{13, 5, 5};  // name (≥ 5 bytes) + value (8); fault, role (≥ 5 bytes)
   return v;
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::twist_cmd_t>() {
@@ -249,9 +253,59 @@ std::string status_channel(const std::string& process) {
   return ch;
 }
 
-StatusPublisher::StatusPublisher(Bus& bus, std::string process, double period)
+int64_t new_instance_id() {
+  std::random_device rd;
+  int64_t id = 0;
+  while (id == 0) id = static_cast<int64_t>((uint64_t(rd()) << 32) ^ uint64_t(rd())) & 0x7fffffffffffffffLL;
+  return id;
+}
+
+StatusPublisher::StatusPublisher(Bus& bus, std::string process, double period, std::vector<std::string> roles)
     : bus_(bus), process_(std::move(process)), channel_(status_channel(process_)),
-      period_ns_(static_cast<int64_t>(period * 1e9)) {}
+      period_ns_(static_cast<int64_t>(period * 1e9)), roles_(std::move(roles)),
+      instance_id_(new_instance_id()), start_utime_(now_utime()) {
+  roles_.insert(roles_.begin(), channel_);
+  bus_.subscribe<psvf_lcm::status_t>(std::string(channels::kStatusPrefix) + ".*",
+                                     [this](const psvf_lcm::status_t& s, int64_t) { return on_status(s); });
+}
+
+Reject StatusPublisher::on_status(const psvf_lcm::status_t& s) {
+  if (s.instance_id == instance_id_ || s.state == psvf_lcm::status_t::STOPPING) return Reject::kNone;
+  std::string shared;
+  const std::string theirs_channel = status_channel(s.process);
+  for (const auto& r : roles_) {
+    if (r == theirs_channel || std::find(s.roles.begin(), s.roles.end(), r) != s.roles.end()) {
+      shared = r;
+      break;
+    }
+  }
+  if (shared.empty()) return Reject::kNone;
+  const bool they_are_older = s.start_utime < start_utime_ ||
+                              (s.start_utime == start_utime_ && s.instance_id < instance_id_);
+  if (!they_are_older) {
+    bus_.counters().add("singleton.newcomer_refused");
+    return Reject::kNone;
+  }
+  if (conflict_.empty()) {
+    std::ostringstream os;
+    os << "another instance holds the role " << shared << " on this bus: " << s.process << " (instance "
+       << std::hex << s.instance_id << std::dec << ", started " << (start_utime_ - s.start_utime) / 1000
+       << " ms before this one); refusing to run a second one";
+    conflict_ = os.str();
+  }
+  return Reject::kNone;
+}
+
+void StatusPublisher::claim(double window) {
+  const int64_t end = monotonic_ns() + static_cast<int64_t>(window * 1e9);
+  while (conflict_.empty()) {
+    maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {});
+    const int64_t now = monotonic_ns();
+    if (now >= end || stop_requested()) break;
+    bus_.handle_until(std::min(end, last_ns_ + period_ns_));
+  }
+  if (!conflict_.empty()) throw std::runtime_error(conflict_);
+}
 
 void StatusPublisher::maybe_publish(int8_t state, double loop_rate_hz,
                                     const std::vector<std::string>& faults, bool force) {
@@ -272,6 +326,10 @@ void StatusPublisher::maybe_publish(int8_t state, double loop_rate_hz,
   s.num_counters = static_cast<int32_t>(s.counter_names.size());
   s.faults = faults;
   s.num_faults = static_cast<int32_t>(faults.size());
+  s.instance_id = instance_id_;
+  s.start_utime = start_utime_;
+  s.roles = roles_;
+  s.num_roles = static_cast<int32_t>(roles_.size());
   bus_.publish(channel_, s);
 }
 

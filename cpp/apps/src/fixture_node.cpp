@@ -17,7 +17,8 @@ using detail::ns_to_us;
 FixtureNode::FixtureNode(Bus& bus, hal::CornerMapping mapping, FixtureOptions options)
     : bus_(bus), mapping_(std::move(mapping)), opt_(std::move(options)),
       greedy_(6, opt_.c_tau, Method::kGreedy, opt_.capacity), cone_(6, opt_.c_tau, Method::kCone, opt_.capacity),
-      fixture_(opt_.method == Method::kGreedy ? &greedy_ : &cone_), status_(bus, opt_.process) {
+      fixture_(opt_.method == Method::kGreedy ? &greedy_ : &cone_), status_(bus, opt_.process, 0.2, {channels::kTwist}) {
+  status_.claim();
   delta_star_.setZero(6, opt_.capacity);
   phi_.setZero(6);
   v_.setZero(6);
@@ -169,6 +170,7 @@ void FixtureNode::run(double max_seconds) {
   int64_t next = start;
   status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
   while (!stop_requested() && !stop_) {
+    if (!status_.conflict().empty()) throw std::runtime_error(status_.conflict());
     next += period;
     bus_.handle_until(next);
     tick();

@@ -20,13 +20,25 @@ void check_hal_options(const HalOptions& o) {
   if (!(o.command_timeout >= 0.0 && o.command_timeout <= 0.1))
     bad_option(w, "command_timeout must be in [0, 0.1] s", o.command_timeout);
 }
+// The channels only one HAL may publish: those of the devices it runs.
+std::vector<std::string> hal_roles(bool arm, bool positioner, bool input) {
+  std::vector<std::string> r;
+  if (arm) r.emplace_back(channels::kWamState);
+  if (positioner) r.emplace_back(channels::kTargetPose);
+  if (input) r.emplace_back(channels::kGamepad);
+  return r;
+}
 }  // namespace
 
 HalNode::HalNode(Bus& bus, std::unique_ptr<hal::ArmDevice> arm, std::unique_ptr<hal::TargetPositioner> positioner,
                  std::unique_ptr<hal::InputDevice> input, HalOptions options)
     : bus_(bus), arm_(std::move(arm)), positioner_(std::move(positioner)), input_(std::move(input)),
-      opt_(std::move(options)), status_(bus, opt_.process) {
+      opt_(std::move(options)),
+      status_(bus, opt_.process, 0.2, hal_roles(arm_ != nullptr, positioner_ != nullptr, input_ != nullptr)),
+      estop_auth_(opt_.estop_key) {
   check_hal_options(opt_);
+  status_.claim();
+  state_msg_.instance_id = status_.instance_id();
   if (arm_) {
     const int n = arm_->num_joints();
     tau_ = Eigen::VectorXd::Zero(n);
@@ -83,6 +95,8 @@ HalNode::HalNode(Bus& bus, std::unique_ptr<hal::ArmDevice> arm, std::unique_ptr<
       estop_ = true;
       if (positioner_) positioner_->stop();
     } else if (m.reset) {
+      if (Reject r = estop_auth_.check_reset(m, now_utime()); r != Reject::kNone) return r;
+      if (estop_) bus_.counters().add("estop.reset");
       estop_ = false;
     }
     return Reject::kNone;
@@ -151,6 +165,7 @@ void HalNode::tick() {
       psvf_lcm::joint_state_t js;
       js.utime = utime;
       js.seq = seq_;
+      js.instance_id = status_.instance_id();
       js.num_joints = static_cast<int32_t>(pos_state_.position.size());
       js.position.assign(pos_state_.position.data(), pos_state_.position.data() + js.num_joints);
       js.velocity.assign(pos_state_.velocity.data(), pos_state_.velocity.data() + js.num_joints);
@@ -190,6 +205,7 @@ void HalNode::run(double max_seconds) {
   int64_t next = start;
   status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
   while (!stop_requested() && !stop_) {
+    if (!status_.conflict().empty()) throw std::runtime_error(status_.conflict());
     next += period;
     bus_.handle_until(next - 150'000);
     sleep_until(next, 100'000);
@@ -202,7 +218,14 @@ void HalNode::run(double max_seconds) {
     }
     if (max_seconds > 0.0 && double(now - start) * 1e-9 >= max_seconds) break;
   }
-  status_.maybe_publish(psvf_lcm::status_t::STOPPING, rate_.rate(), {}, true);
+  // The arm is left holding (a real backend: the pucks' own hold, safe with no further calls).
+  std::vector<std::string> last;
+  if (arm_) {
+    arm_->hold();
+    bus_.counters().add("arm.hold_shutdown");
+    last.emplace_back("stopped: arm held by the device");
+  }
+  status_.maybe_publish(psvf_lcm::status_t::STOPPING, rate_.rate(), last, true);
   stats_.write_json(opt_.stats_file, bus_.counters(), opt_.period * 1e6);
 }
 

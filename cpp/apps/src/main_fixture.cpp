@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "node_main.hpp"
 #include "psvf/bus/nodes.hpp"
 
 namespace {
@@ -19,19 +20,14 @@ const char* kUsage = R"(usage: psvf-fixture [options]
   --linear-gain M/S         full stick deflection (default 0.1)
   --angular-gain RAD/S      (default 0.5)
   --corners c11,...,c66     6 x 6 corner directions, column-major (default: Sixaxis corners)
+  --estop-key FILE          operator key for e-stop resets (mode 600; without it resets are refused)
   --duration S              exit after S seconds
 )";
 }
 
 int main(int argc, char** argv) {
-  try {
-    psvf::bus::Args args(argc, argv);
-    if (args.has("help")) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    psvf::bus::install_stop_signals();
-    psvf::bus::Bus bus(args.str("lcm-url", ""));
+  return psvf::bus::detail::node_main(argc, argv, "psvf-fixture", kUsage, 0, [](psvf::bus::detail::NodeContext& ctx) {
+    psvf::bus::Args& args = ctx.args;
     psvf::bus::FixtureOptions o;
     o.process = args.str("process", "psvf-fixture");
     o.period = args.num("period", 0.03);
@@ -52,13 +48,8 @@ int main(int argc, char** argv) {
       Eigen::MatrixXd m = Eigen::Map<Eigen::MatrixXd>(corners.data(), 6, static_cast<Eigen::Index>(corners.size() / 6));
       mapping = psvf::hal::CornerMapping(m, lg, ag);
     }
-    const double duration = args.num("duration", 0.0);
-    if (auto u = args.unused(); !u.empty()) throw std::invalid_argument("unknown option --" + u.front());
-    psvf::bus::FixtureNode node(bus, mapping, o);
-    node.run(duration);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "psvf-fixture: %s\n", e.what());
-    return 2;
-  }
+    ctx.check_unused();
+    psvf::bus::FixtureNode node(ctx.bus, mapping, o);
+    node.run(ctx.duration);
+  });
 }

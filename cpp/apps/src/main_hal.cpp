@@ -4,6 +4,7 @@
 #include <exception>
 #include <iostream>
 
+#include "node_main.hpp"
 #include "psvf/bus/nodes.hpp"
 #include "psvf/hal/factory.hpp"
 
@@ -27,23 +28,16 @@ const char* kUsage = R"(usage: psvf-hal [options]
   --command-timeout S      device hold without a joint command (default 0.02)
   --realtime               SCHED_FIFO for the loop where permitted
   --stats-file FILE        JSON loop statistics at exit
+  --estop-key FILE          operator key for e-stop resets (mode 600; without it resets are refused)
   --duration S             exit after S seconds (0 = run until SIGINT/SIGTERM)
 )";
 }
 
 int main(int argc, char** argv) {
-  try {
-    psvf::bus::Args args(argc, argv);
-    if (args.has("help")) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    psvf::bus::install_stop_signals();
-    // Before LCM starts its receive thread, so that thread inherits SCHED_FIFO too.
-    const bool rt = args.has("realtime") && psvf::bus::enable_realtime(80);
-    psvf::bus::Bus bus(args.str("lcm-url", ""));
-    if (args.has("realtime") && !rt) bus.counters().add("realtime_unavailable");
+  return psvf::bus::detail::node_main(argc, argv, "psvf-hal", kUsage, 80, [](psvf::bus::detail::NodeContext& ctx) {
+    psvf::bus::Args& args = ctx.args;
     psvf::bus::HalOptions opt;
+    opt.estop_key = ctx.estop_key;
     opt.process = args.str("process", "psvf-hal");
     opt.period = args.num("period", 0.002);
     opt.command_timeout = args.num("command-timeout", 0.02);
@@ -77,13 +71,8 @@ int main(int argc, char** argv) {
       o.mapping = args.str("evdev-map", "");
       input = psvf::hal::make_input_device(o);
     }
-    const double duration = args.num("duration", 0.0);
-    if (auto u = args.unused(); !u.empty()) throw std::invalid_argument("unknown option --" + u.front());
-    psvf::bus::HalNode node(bus, std::move(arm), std::move(positioner), std::move(input), opt);
-    node.run(duration);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "psvf-hal: %s\n", e.what());
-    return 2;
-  }
+    ctx.check_unused();
+    psvf::bus::HalNode node(ctx.bus, std::move(arm), std::move(positioner), std::move(input), opt);
+    node.run(ctx.duration);
+  });
 }

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "node_main.hpp"
 #include "psvf/bus/nodes.hpp"
 
 namespace {
@@ -23,23 +24,16 @@ const char* kUsage = R"(usage: psvf-wam-control [options]
   --brake-time S            stopping time constant of the joint velocities (default 0.006)
   --realtime                SCHED_FIFO where permitted
   --stats-file FILE         JSON loop statistics at exit
+  --estop-key FILE          operator key for e-stop resets (mode 600; without it resets are refused)
   --duration S              exit after S seconds
 )";
 }
 
 int main(int argc, char** argv) {
-  try {
-    psvf::bus::Args args(argc, argv);
-    if (args.has("help")) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    psvf::bus::install_stop_signals();
-    // Before LCM starts its receive thread, so that thread inherits SCHED_FIFO too.
-    const bool rt = args.has("realtime") && psvf::bus::enable_realtime(70);
-    psvf::bus::Bus bus(args.str("lcm-url", ""));
-    if (args.has("realtime") && !rt) bus.counters().add("realtime_unavailable");
+  return psvf::bus::detail::node_main(argc, argv, "psvf-wam-control", kUsage, 70, [](psvf::bus::detail::NodeContext& ctx) {
+    psvf::bus::Args& args = ctx.args;
     psvf::bus::WamControlOptions o;
+    o.estop_key = ctx.estop_key;
     o.process = args.str("process", "psvf-wam-control");
     o.robot = args.str("robot", "wam");
     o.frame = args.str("frame", "palm");
@@ -59,13 +53,8 @@ int main(int argc, char** argv) {
     if (!(o.brake_time_constant >= 0.004))
       throw std::invalid_argument("--brake-time: must be >= 0.004 s (two control periods)");
     o.stats_file = args.str("stats-file", "");
-    const double duration = args.num("duration", 0.0);
-    if (auto u = args.unused(); !u.empty()) throw std::invalid_argument("unknown option --" + u.front());
-    psvf::bus::WamControlNode node(bus, o);
-    node.run(duration);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "psvf-wam-control: %s\n", e.what());
-    return 2;
-  }
+    ctx.check_unused();
+    psvf::bus::WamControlNode node(ctx.bus, o);
+    node.run(ctx.duration);
+  });
 }

@@ -59,7 +59,8 @@ WamControlNode::ControllerConfig WamControlNode::controller_config(const RobotMo
 }
 
 WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
-    : bus_(bus), opt_(std::move(options)), status_(bus, opt_.process) {
+    : bus_(bus), opt_(std::move(options)),
+      status_(bus, opt_.process, 0.2, {channels::kWamCommand, channels::kWamPalm}), estop_auth_(opt_.estop_key) {
   check_wam_control_options(opt_);
   model_ = std::make_unique<RobotModel>(robot_urdf_path(opt_.robot), opt_.frame);
   kin_ = std::make_unique<Kinematics>(*model_);
@@ -76,6 +77,7 @@ WamControlNode::WamControlNode(Bus& bus, WamControlOptions options)
   cmd_.position_desired.resize(n_);
   cmd_.velocity_desired.resize(n_);
 
+  status_.claim();
   bus_.subscribe<psvf_lcm::joint_state_t>(channels::kWamState, [this](const psvf_lcm::joint_state_t& m, int64_t t) {
     return on_state(m, t);
   });
@@ -110,7 +112,9 @@ Reject WamControlNode::on_estop(const psvf_lcm::estop_t& m, int64_t) {
   if (m.engaged) {
     if (!estop_) bus_.counters().add("estop.engaged");
     estop_ = true;
-  } else if (m.reset && estop_) {
+  } else if (m.reset) {
+    if (Reject r = estop_auth_.check_reset(m, now_utime()); r != Reject::kNone) return r;
+    if (!estop_) return Reject::kNone;
     estop_ = false;
     reset_ns_ = monotonic_ns();
     bus_.counters().add("estop.reset");
@@ -122,6 +126,15 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
   const int64_t recv = monotonic_ns();
   Reject r = validate(m, model_->q_min(), model_->q_max(), model_->qd_max());
   if (r != Reject::kNone) return r;
+  // States come from the HAL instance locked on to; another one (a second HAL on the bus) is
+  // dropped. The lock moves only when the locked instance has been silent for the state timeout
+  // (a HAL restarted after it died).
+  if (!hal_locked_ || m.instance_id != hal_instance_) {
+    if (hal_locked_ && double(recv - last_state_ns_) * 1e-9 <= kStateTimeout) return Reject::kForeign;
+    hal_locked_ = true;
+    hal_instance_ = m.instance_id;
+    bus_.counters().add("hal.locked");
+  }
   if (last_state_ns_ != 0) {
     const double p = ns_to_us(recv - last_state_ns_);
     stats_.period_us.add(p);
@@ -230,7 +243,8 @@ void WamControlNode::run(double max_seconds) {
     const int64_t now = monotonic_ns();
     faults_.clear();
     if (estop_) faults_.push_back("e-stop latched");
-    if (last_state_ns_ == 0 || double(now - last_state_ns_) * 1e-9 > 0.1) faults_.push_back("no joint state");
+    if (last_state_ns_ == 0 || double(now - last_state_ns_) * 1e-9 > kStateTimeout) faults_.push_back("no joint state");
+    if (!status_.conflict().empty()) throw std::runtime_error(status_.conflict());
     // Healthy = running and able to control; holding for lack of a twist is normal.
     int8_t st = faults_.empty() ? psvf_lcm::status_t::HEALTHY : psvf_lcm::status_t::DEGRADED;
     status_.maybe_publish(st, rate_.rate(), faults_);

@@ -73,8 +73,10 @@ class Counters {
   std::map<std::string, int64_t> values_;
 };
 
-/// Why a received message was not used (kStale: its utime is too old or in the future).
-enum class Reject { kNone, kTooShort, kBadLengths, kDecode, kNonFinite, kOutOfRange, kStale };
+/// Why a received message was not used (kStale: its utime is too old or in the future, or a
+/// replay; kForeign: from another instance than the one this process locked on to;
+/// kUnauthorized: an e-stop reset without a valid tag).
+enum class Reject { kNone, kTooShort, kBadLengths, kDecode, kNonFinite, kOutOfRange, kStale, kForeign, kUnauthorized };
 const char* to_string(Reject r) noexcept;
 
 /// Checks the array lengths of an encoded psvf_lcm message before it is decoded: every
@@ -187,28 +189,54 @@ class Bus {
   int64_t dropped_ = 0;
 };
 
-/// Builds and publishes a process's heartbeat on PSVF_STATUS_<NAME>.
+/// Builds and publishes a process's heartbeat on PSVF_STATUS_<NAME>, with the instance id and
+/// the singleton roles of this process, and watches every other heartbeat for a second instance
+/// holding one of those roles (the status channel itself is always one).
+///
+/// Of two instances claiming a role, the one that started later (start_utime, then instance id)
+/// is the newcomer: claim() throws in it, and conflict() becomes non-empty if the race is only
+/// seen later. The earlier instance counts "singleton.newcomer_refused" and runs on.
 class StatusPublisher {
  public:
   /// \param[in] process  process name, e.g. "psvf-wam-control"; the channel is
   ///                     PSVF_STATUS_ + upper-cased name with '-' → '_'
   /// \param[in] period   seconds between heartbeats
-  StatusPublisher(Bus& bus, std::string process, double period = 0.2);
+  /// \param[in] roles    singleton roles (channels only this instance may publish, e.g. "WAM_STATE")
+  StatusPublisher(Bus& bus, std::string process, double period = 0.2, std::vector<std::string> roles = {});
   /// Publishes if a period has elapsed since the last heartbeat (or `force`).
   /// \param[in] state         psvf_lcm::status_t::STARTING … STOPPING
   /// \param[in] loop_rate_hz  measured main-loop rate, Hz
   /// \param[in] faults        active faults
   void maybe_publish(int8_t state, double loop_rate_hz, const std::vector<std::string>& faults,
                      bool force = false);
+  /// Announces this instance (STARTING heartbeats) and listens for `window` seconds; throws
+  /// std::runtime_error naming the other instance if one already holds a role of ours.
+  /// Call before subscribing anything that acts: only heartbeats are handled meanwhile.
+  void claim(double window = kClaimWindow);
+  /// Non-empty (a message for the user) once an instance that started earlier holds one of our roles.
+  const std::string& conflict() const noexcept { return conflict_; }
   const std::string& channel() const noexcept { return channel_; }
+  int64_t instance_id() const noexcept { return instance_id_; }
+  int64_t start_utime() const noexcept { return start_utime_; }
+  const std::vector<std::string>& roles() const noexcept { return roles_; }
+  /// Seconds claim() listens by default: three heartbeat periods of the default 0.2 s.
+  static constexpr double kClaimWindow = 0.65;
 
  private:
+  Reject on_status(const psvf_lcm::status_t& s);
   Bus& bus_;
   std::string process_;
   std::string channel_;
   int64_t period_ns_;
   int64_t last_ns_ = 0;
+  std::vector<std::string> roles_;
+  int64_t instance_id_ = 0;
+  int64_t start_utime_ = 0;
+  std::string conflict_;
 };
+
+/// A random non-zero 64-bit instance id (std::random_device).
+int64_t new_instance_id();
 
 /// Channel name of a process's status heartbeat.
 std::string status_channel(const std::string& process);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "psvf/bus/bus.hpp"
+#include "psvf/bus/estop_auth.hpp"
 #include "psvf/bus/loop_stats.hpp"
 #include "psvf/bus/validate.hpp"
 #include "psvf/hal/arm.hpp"
@@ -21,6 +22,7 @@ struct HalOptions {
   int positioner_decimation = 10;    ///< publish the target pose every N periods
   std::string stats_file;            ///< JSON loop statistics written at exit ("" = none)
   std::string process = "psvf-hal";  ///< status name
+  std::vector<uint8_t> estop_key;    ///< operator's key for e-stop resets (empty: resets refused)
 };
 
 /// Runs the devices in real time and connects them to the bus. Joint state is published at
@@ -49,6 +51,7 @@ class HalNode {
   std::unique_ptr<hal::InputDevice> input_;
   HalOptions opt_;
   StatusPublisher status_;
+  EstopAuthority estop_auth_;
   RateMeter rate_;
   LoopStats stats_;
   hal::JointState arm_state_, pos_state_;

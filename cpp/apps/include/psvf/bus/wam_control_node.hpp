@@ -7,6 +7,7 @@
 #include <string>
 
 #include "psvf/bus/bus.hpp"
+#include "psvf/bus/estop_auth.hpp"
 #include "psvf/bus/loop_stats.hpp"
 #include "psvf/bus/validate.hpp"
 #include "psvf/robot/cartesian_velocity_controller.hpp"
@@ -35,6 +36,7 @@ struct WamControlOptions {
   double pid_bandwidth_hz = 4.0;       ///< per-joint bandwidth of the scheduled PID gains, Hz
   std::string stats_file;              ///< JSON loop statistics written at exit
   std::string process = "psvf-wam-control";
+  std::vector<uint8_t> estop_key;      ///< operator's key for e-stop resets (empty: resets refused)
 };
 
 /// A thin wrapper around psvf::CartesianVelocityController (the class the in-process pipeline
@@ -79,6 +81,7 @@ class WamControlNode {
   std::unique_ptr<Kinematics> kin_;
   std::unique_ptr<CartesianVelocityController> ctrl_;
   StatusPublisher status_;
+  EstopAuthority estop_auth_;
   RateMeter rate_;
   LoopStats stats_;
   int palm_index_ = 0;
@@ -96,6 +99,9 @@ class WamControlNode {
   int8_t mode_ = 0;
   int64_t seq_ = 0;
   int64_t last_state_ns_ = 0;
+  bool hal_locked_ = false;    // locked on to the HAL instance hal_instance_
+  int64_t hal_instance_ = 0;
+  static constexpr double kStateTimeout = 0.1;  // s without a state: "no joint state"; the lock may move
   psvf_lcm::joint_command_t cmd_;
   psvf_lcm::pose_t palm_;
   std::vector<std::string> faults_;
