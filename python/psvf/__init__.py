@@ -13,6 +13,7 @@ __version__ = "0.1.0"
 _SUBMODULES = {
     "core", "fixtures", "rotations", "robots", "sim", "scoring", "stats",
     "experiment", "subjects", "grasp", "runtime", "figures", "cli",
+    "scenes", "intent", "assist",
 }
 
 try:  # the fixture laws; absent only while the compiled core is being built
