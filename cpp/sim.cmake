@@ -10,5 +10,5 @@ set_target_properties(psvf_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME psvf_sim P
 target_include_directories(psvf_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(psvf_sim PUBLIC psvf_core psvf_robot PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
+target_link_libraries(psvf_sim PUBLIC psvf_core psvf_robot psvf_assist PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
 install(TARGETS psvf_sim EXPORT psvfTargets COMPONENT dev ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
