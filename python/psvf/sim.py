@@ -23,7 +23,7 @@ from typing import Mapping
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-__all__ = ["RUNNING", "SUCCESS", "TIMEOUT", "KinematicPipeline", "make_pipeline", "fixture_columns",
+__all__ = ["RUNNING", "SUCCESS", "TIMEOUT", "KinematicPipeline", "ScenePipeline", "make_pipeline", "fixture_columns",
            "available_plants"]
 
 RUNNING, SUCCESS, TIMEOUT = 0, 1, 2
@@ -172,3 +172,71 @@ def make_pipeline(cfg: Mapping, plant: str = "wam", impl: str = "auto"):
         raise ValueError(f"impl must be 'cpp' or 'python', got {impl!r}")
     from psvf import _core
     return _core.TeleopPipeline(plant, np.asfortranarray(m), float(t["input_period"]), int(t["control_rate"]), method)
+
+
+class ScenePipeline:
+    """The in-process pipeline over a scene's goals with an assistance law: each input period
+    φ = M u, the goal posterior is updated at the palm pose, v = law(φ, pose, posterior) and the
+    plant follows v for the control ticks of the period; success when the palm reaches one of
+    the scene's objects (``SceneObject.success_poses()``). The per-tick loop is
+    ``psvf._core.TeleopPipeline`` running the very law object of :func:`psvf.assist.make_law`.
+
+        pipe = ScenePipeline(input_map, plant="kinematic")
+        law = psvf.assist.make_law("psvf_goal", goals=scene.goals())
+        pipe.begin_trial(scene, law, timeout=7.0)
+        while pipe.step(u) == RUNNING: ...
+        pipe.reached        # object index reached, -1 if none
+    """
+
+    def __init__(self, input_map, plant: str = "kinematic", input_period: float = 0.03, control_rate: int = 500,
+                 capacity: int = 64):
+        from psvf import _core
+        from ._checks import shaped
+        m = shaped(input_map, "input_map", (6, 6))
+        if plant not in available_plants():
+            raise ValueError(f"plant: expected one of {', '.join(available_plants())}, got {plant!r}")
+        self._impl = _core.TeleopPipeline(plant, np.asfortranarray(m), float(input_period), int(control_rate),
+                                          "greedy", int(capacity))
+        self.law = None
+        self.scene = None
+
+    def begin_trial(self, scene, law, timeout: float, start_pose=None) -> bool:
+        """Moves the plant to ``start_pose`` (default ``scene.start_pose``), resets the law's posterior
+        there. ``law`` must be made for ``scene.goals()``. Returns False if the start is unreachable."""
+        from .assist import Law
+        from ._checks import number, quat, shaped
+        if not isinstance(law, Law):
+            raise TypeError(f"law: expected a psvf.assist.Law (make_law), got {type(law).__name__}")
+        p0, q0 = scene.start_pose if start_pose is None else start_pose
+        succ = [o.success_poses() for o in scene.objects]
+        self.law, self.scene = law, scene
+        return self._impl.begin_assisted_trial(
+            shaped(p0, "start_pose position", (3,)), quat(q0, "start_pose quat"), law._impl, law.posterior._impl,
+            [s[0] for s in succ], [s[1] for s in succ], np.array([s[2] for s in succ], float),
+            np.array([s[3] for s in succ], float), number(timeout, "timeout"))
+
+    def step(self, u) -> int:
+        """One input period with input u (6,); returns the state (RUNNING, SUCCESS, TIMEOUT)."""
+        return self._impl.step(np.asarray(u, float))
+
+    @property
+    def reached(self) -> int:
+        """Index of the object reached at success, -1 before/without success."""
+        return self._impl.reached_goal
+
+    @property
+    def posterior(self):
+        return self.law.posterior if self.law is not None else None
+
+    @property
+    def alpha(self) -> float:
+        return self._impl.law_alpha
+
+    @property
+    def c_tau(self) -> float:
+        return self._impl.law_c_tau
+
+    def __getattr__(self, name):  # state, time, success_time, phi, v, position, quat, last_status, ...
+        if name == "_impl":
+            raise AttributeError(name)
+        return getattr(self._impl, name)

@@ -3,16 +3,20 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "bindings.hpp"
 #include "psvf/sim/palm_plant.hpp"
 #include "psvf/sim/teleop_pipeline.hpp"
+#include "psvf/assist/assist_law.hpp"
+#include "psvf/intent/goal_posterior.hpp"
 
 namespace py = pybind11;
 
 namespace psvf::bindings {
+intent::GoalSet goal_set(const std::vector<Eigen::MatrixXd>& positions, const std::vector<Eigen::MatrixXd>& quats);  // intent.cpp
 namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
@@ -85,6 +89,24 @@ void bind_sim(py::module_& m) {
           "Moves the robot to the start pose and sets the trial's targets; boundary_points (m_t, 3) [m], "
           "boundary_quats (m_r, 4) xyzw, c_tau scalar or (6,), timeout [s], region radius [m] and angle [rad]. "
           "Returns False if the start pose cannot be reached.")
+      .def(
+          "begin_assisted_trial",
+          [](TeleopPipeline& self, const Eigen::Vector3d& start_p, const Eigen::Vector4d& start_q,
+             std::shared_ptr<assist::AssistLaw> law, std::shared_ptr<intent::GoalPosterior> posterior,
+             const std::vector<Eigen::MatrixXd>& success_positions, const std::vector<Eigen::MatrixXd>& success_quats,
+             const Eigen::VectorXd& success_radius, const Eigen::VectorXd& success_angle, double timeout) {
+            return self.begin_assisted_trial(start_p, quat_from_xyzw(start_q, "start_quat"), std::move(law),
+                                             std::move(posterior), goal_set(success_positions, success_quats),
+                                             success_radius, success_angle, timeout);
+          },
+          py::arg("start_position"), py::arg("start_quat"), py::arg("law"), py::arg("posterior"),
+          py::arg("success_positions"), py::arg("success_quats"), py::arg("success_radius"), py::arg("success_angle"),
+          py::arg("timeout"),
+          "Starts a trial over a scene's goals with an assistance law (psvf.sim.ScenePipeline wraps it).")
+      .def_property_readonly("reached_goal", &TeleopPipeline::reached_goal,
+                             "goal reached at success in an assisted trial, else -1")
+      .def_property_readonly("law_alpha", [](const TeleopPipeline& s) { return s.law() ? s.law()->diagnostics().alpha : -1.0; })
+      .def_property_readonly("law_c_tau", [](const TeleopPipeline& s) { return s.law() ? s.law()->diagnostics().c_tau : -1.0; })
       .def(
           "step", [](TeleopPipeline& self, const Vec6& u) { return static_cast<int>(self.step(u)); }, py::arg("u"),
           "One input period with input u (6,); returns the state (0 running, 1 success, 2 timeout).")

@@ -7,6 +7,8 @@
 #include <Eigen/Geometry>
 #include <memory>
 
+#include "psvf/assist/assist_law.hpp"
+#include "psvf/intent/goal_posterior.hpp"
 #include "psvf/sim/palm_plant.hpp"
 #include "psvf/core/positive_span_fixture.hpp"
 #include "psvf/core/status.hpp"
@@ -49,7 +51,33 @@ class TeleopPipeline {
                    const Eigen::Matrix<double, 6, 1>& c_tau, double timeout, double region_radius,
                    double region_angle);
 
-  /// One input period: φ = M u, δ* from the current palm pose, v = PSVF(φ, δ*), then the
+  /// Starts a trial over a scene's goals with an assistance law (instead of begin_trial's PSVF):
+  /// each input period updates the posterior at the palm pose and runs law.step(). Success when the
+  /// palm is within success_radius[g] and success_angle[g] of one of goal g's success poses.
+  /// Validates and may allocate. The law and the posterior are shared with the caller, who can
+  /// read their state (posterior, α, c_τ) between steps.
+  /// \param[in] start_p, start_q   palm start pose [m], unit quaternion (the posterior is reset here)
+  /// \param[in] law                the law, made for the posterior's goals
+  /// \param[in] posterior          the goal posterior the law reads
+  /// \param[in] success            per goal, the poses success is tested against (same G)
+  /// \param[in] success_radius     per goal [m] (dim G, ≥ 0); success_angle per goal [rad] (dim G, ≥ 0)
+  /// \param[in] timeout            trial length limit [s] (> 0)
+  /// \return false if the plant cannot reach the start pose
+  bool begin_assisted_trial(const Eigen::Vector3d& start_p, const Eigen::Quaterniond& start_q,
+                            std::shared_ptr<assist::AssistLaw> law, std::shared_ptr<intent::GoalPosterior> posterior,
+                            const intent::GoalSet& success, const Eigen::VectorXd& success_radius,
+                            const Eigen::VectorXd& success_angle, double timeout);
+
+  /// The goal whose success region holds (p, q) in an assisted trial, else −1.
+  int goal_reached(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const noexcept;
+  /// The goal reached at success in an assisted trial (−1 before success or in a begin_trial trial).
+  int reached_goal() const noexcept { return reached_goal_; }
+  /// The law of the current assisted trial (null in a begin_trial trial).
+  const assist::AssistLaw* law() const noexcept { return law_.get(); }
+  const intent::GoalPosterior* posterior() const noexcept { return posterior_.get(); }
+
+  /// One input period: φ = M u, δ* from the current palm pose, v = PSVF(φ, δ*) (or, in an
+  /// assisted trial, the posterior update and v = law(φ, pose, posterior)), then the
   /// control ticks of the period with v, testing the region after every tick; stops early on
   /// success or timeout. Never allocates, never throws. Returns the state after the period.
   TrialState step(const Eigen::Matrix<double, 6, 1>& u) noexcept;
@@ -76,6 +104,9 @@ class TeleopPipeline {
   double control_period() const noexcept { return dt_; }
 
  private:
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  TrialState assisted_step(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) noexcept;
+  TrialState run_ticks() noexcept;
   std::unique_ptr<PalmPlant> plant_;
   Eigen::Matrix<double, 6, 6> input_map_;
   double dt_;
@@ -97,6 +128,11 @@ class TeleopPipeline {
   Eigen::Matrix<double, 6, 1> v_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::VectorXd phi_dyn_ = Eigen::VectorXd::Zero(6);
   Eigen::VectorXd v_dyn_ = Eigen::VectorXd::Zero(6);
+  std::shared_ptr<assist::AssistLaw> law_;
+  std::shared_ptr<intent::GoalPosterior> posterior_;
+  intent::GoalSet success_;
+  Eigen::VectorXd success_radius_, success_angle_;
+  int reached_goal_ = -1;
 };
 
 }  // namespace psvf::sim
