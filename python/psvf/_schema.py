@@ -210,7 +210,7 @@ class List(Spec):
             try:
                 out.append(self.item.validate(v, f"{key}[{i}]"))
             except _Problem as p:
-                raise _Problem(p.message, f"[{i}]" + p.subkey) from None
+                raise _Problem(p.message, f"[{i}]" + _sub(p.subkey)) from None
         return out
 
 
@@ -259,8 +259,7 @@ class Table(Spec):
             try:
                 out[k] = self.fields[k].validate(v, _join(key, k))
             except _Problem as p:
-                raise _Problem(p.message, _join("", k) + (p.subkey if not p.subkey or p.subkey.startswith("[")
-                                                           else "." + p.subkey)) from None
+                raise _Problem(p.message, _join("", k) + _sub(p.subkey)) from None
         for k in self.required:
             if k not in value:
                 raise _Problem(f"missing (expected {self.fields[k].describe()})", _join("", k))
@@ -287,9 +286,13 @@ class MapOf(Spec):
             try:
                 out[k] = self.value.validate(v, _join(key, k))
             except _Problem as p:
-                raise _Problem(p.message, _join("", k) + (p.subkey if not p.subkey or p.subkey.startswith("[")
-                                                           else "." + p.subkey)) from None
+                raise _Problem(p.message, _join("", k) + _sub(p.subkey)) from None
         return out
+
+
+def _sub(subkey: str) -> str:
+    """``subkey`` appended to a key: ``.x``, ``[0]`` or nothing."""
+    return subkey if not subkey or subkey.startswith("[") else "." + subkey
 
 
 def _join(a: str, b: str) -> str:
@@ -310,32 +313,46 @@ def _split_dotted(text: str) -> list[str]:
 
 def key_lines(text: str) -> dict[str, int]:
     """Line (1-based) of each table header and ``key =`` line of a TOML text, by dotted key
-    (``"launch"``, ``"launch.healthy_timeout"``). Keys inside inline tables and multi-line
-    arrays are not listed (their enclosing key is)."""
+    (``"launch"``, ``"launch.healthy_timeout"``; in arrays of tables both ``"objects[1].name"``
+    and, for the first, ``"objects.name"``). Keys inside inline tables and multi-line arrays are
+    not listed (their enclosing key is)."""
     lines: dict[str, int] = {}
     table: list[str] = []
+    arrays: dict[str, int] = {}  # dotted path of an array of tables -> index of its last element
     depth = 0  # open brackets of a multi-line value
+
+    def put(parts: list[str], n: int) -> None:
+        lines.setdefault(".".join(parts), n)
+        lines.setdefault(re.sub(r"\[\d+\]", "", ".".join(parts)), n)
+
     for n, raw in enumerate(text.splitlines(), 1):
         line = re.sub(r"\"(?:[^\"\\]|\\.)*\"|'[^']*'", '""', raw).split("#", 1)[0]
         if depth == 0:
             m = _HEADER.match(raw)
             if m and raw.lstrip().startswith("["):
-                table = _split_dotted(m.group(1))
-                lines.setdefault(".".join(table), n)
+                plain = _split_dotted(m.group(1))
+                if raw.lstrip().startswith("[["):
+                    dotted = ".".join(plain)
+                    arrays[dotted] = arrays.get(dotted, -1) + 1
+                table = []
+                for i, part in enumerate(plain):
+                    prefix = ".".join(plain[:i + 1])
+                    table.append(f"{part}[{arrays[prefix]}]" if prefix in arrays else part)
+                put(table, n)
                 continue
             k = _KEYLINE.match(raw)
             if k:
-                lines.setdefault(".".join(table + _split_dotted(k.group(1))), n)
+                put(table + _split_dotted(k.group(1)), n)
         depth = max(0, depth + line.count("[") + line.count("{") - line.count("]") - line.count("}"))
     return lines
 
 
 def _line_of(lines: Mapping[str, int], dotted: str) -> int | None:
-    key = re.sub(r"\[\d+\]", "", dotted).replace("'", "")
-    while key:
-        if key in lines:
-            return lines[key]
-        key = key.rpartition(".")[0]
+    for key in (dotted.replace("'", ""), re.sub(r"\[\d+\]", "", dotted).replace("'", "")):
+        while key:
+            if key in lines:
+                return lines[key]
+            key = re.sub(r"(\.[^.\[]*|\[\d+\])$", "", key) if re.search(r"(\.[^.\[]*|\[\d+\])$", key) else ""
     return None
 
 

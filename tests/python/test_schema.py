@@ -138,7 +138,24 @@ def test_key_lines_follow_headers_and_skip_multiline_values():
         [[arr]]
         f = 1
     """)
-    assert key_lines(text) == {"a": 1, "t": 2, "t.b": 3, "t.c": 6, "t.u": 7, "t.u.e": 8, "arr": 9, "arr.f": 10}
+    assert key_lines(text) == {"a": 1, "t": 2, "t.b": 3, "t.c": 6, "t.u": 7, "t.u.e": 8, "arr": 9, "arr.f": 10,
+                               "arr[0]": 9, "arr[0].f": 10}
+
+
+def test_arrays_of_tables_name_the_element_and_its_line(tmp_path):
+    schema = Table({"objects": List(Table({"name": Str(), "grasps": Table({"count": Int(min=1)})},
+                                          required=("name",)), min_len=1)})
+    text = ('[[objects]]\nname = "a"\n  [objects.grasps]\n  count = 2\n'
+            '[[objects]]\nname = "b"\n  [objects.grasps]\n  count = 0\n'
+            '[[objects]]\nnmae = "c"\n')
+    p = _write(tmp_path, text)
+    with pytest.raises(ConfigError) as e:
+        load_toml(p, schema)
+    assert (e.value.key, e.value.line) == ("objects[1].grasps.count", 8) and "must be >= 1, got 0" in str(e.value)
+    p.write_text(text.replace("count = 0", "count = 1"))
+    with pytest.raises(ConfigError) as e:
+        load_toml(p, schema)
+    assert str(e.value) == f"{p}:10: objects[2].nmae: unknown key (did you mean 'name'?)"
 
 
 @pytest.mark.parametrize("url", [
