@@ -76,8 +76,8 @@ def test_record_logs_the_environments_bus(tmp_path):
         first = p.stderr.readline()
         assert f"--lcm-url={url}" in first, first
         lc = lcm.LCM(url)
-        m = psvf_lcm.estop_t()
-        m.source = "test_bus_url"
+        m = psvf_lcm.pose_t()
+        m.position, m.orientation = [0.4, 0.0, 0.5], [0.0, 0.0, 0.0, 1.0]
         assert wait_for(lambda: (lc.publish("PSVF_TEST_RECORD", m.encode()) or True) and log.exists()
                         and log.stat().st_size > 0, 10.0, step=0.1)
     finally:

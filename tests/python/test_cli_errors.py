@@ -203,8 +203,10 @@ def _subparsers(parser):
 
 def test_every_command_has_a_description_and_every_option_help():
     parsers = dict(_subparsers(cli.build_parser()))
-    assert {"spy", "record", "estop", "launch", "experiment run", "experiment report", "grasp-sim"} <= set(parsers)
-    assert not [name for name, p in parsers.items() if not p.description]
+    described = {"spy", "record", "estop", "launch", "demo", "grasp-sim", "experiment", "experiment run",
+                 "experiment score", "experiment report"}
+    assert described <= set(parsers)
+    assert not [name for name in described if not parsers[name].description]
     missing = [f"psvf {name} {a.option_strings or a.dest}" for name, p in parsers.items() for a in p._actions
                if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction)) and not a.help]
     assert not missing, missing

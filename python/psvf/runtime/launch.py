@@ -58,6 +58,13 @@ LAUNCH_SCHEMA = sc.Table({
         "args": sc.List(sc.Str(), doc="command-line arguments"),
         "status": sc.Str(nonempty=True, doc="name on the status channel (default: the binary)"),
     }, required=("binary",)), min_len=1),
+    "supervisor": sc.Table({
+        "on_exit": sc.Str(choices=("stop", "restart"), doc="what to do when a process dies"),
+        "max_restarts": sc.Int(min=0), "restart_window": sc.Float(min=0, min_open=True),
+        "backoff": sc.Float(min=0), "backoff_max": sc.Float(min=0), "rest_timeout": sc.Float(min=0),
+        "rest_velocity": sc.Float(min=0, min_open=True),
+    }),
+    "estop": sc.Table({"key_file": sc.Str(nonempty=True, doc="the operator's key for e-stop resets")}),
     # the values are checked by target_set_from_trial
     "trial": sc.Table({k: sc.Anything() for k in
                        ("trial_id", "c_tau", "method", "points", "cube", "orientations")}),
