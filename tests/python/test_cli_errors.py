@@ -276,3 +276,23 @@ for attempt in ("psvf.filter_command", "from psvf import PositiveSpanFixture"):
     for line in lines:
         assert line.startswith("ImportError") and "psvf._core failed to load" in line
         assert "undefined symbol: _ZN4psvf5brokenEv" in line
+
+
+# ------------------------------------------------------------------ the error boundary itself
+
+@pytest.mark.parametrize("exc, code, line", [
+    (ValueError("--thing: must be > 0, got -1"), 2, "psvf: error: --thing: must be > 0, got -1"),
+    (FileNotFoundError("x.toml: no such file"), 2, "psvf: error: x.toml: no such file"),
+    (RuntimeError("boom"), 1, "psvf: error: internal error: RuntimeError: boom (run with --debug for the traceback)"),
+])
+def test_what_a_command_raises_becomes_one_line(monkeypatch, capsys, exc, code, line):
+    from psvf.runtime import tools
+
+    def fail(args):
+        raise exc
+
+    monkeypatch.setattr(tools, "main_estop", fail)
+    assert cli.main(["estop"]) == code
+    assert capsys.readouterr().err == line + "\n"
+    with pytest.raises(type(exc)):
+        cli.main(["estop", "--debug"])
