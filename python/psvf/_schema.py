@@ -27,7 +27,7 @@ from typing import Any
 __all__ = [
     "ConfigError", "Spec", "Table", "MapOf", "Int", "Float", "Str", "Bool", "List", "OneOf",
     "Anything", "check", "parse_toml", "load_toml", "key_lines", "did_you_mean",
-    "DEFAULT_LCM_URL", "LCM_TABLE", "lcm_url", "resolve_lcm_url",
+    "DEFAULT_LCM_URL", "LCM_TABLE", "lcm_url", "lcm_ttl", "resolve_lcm_url",
 ]
 
 
@@ -468,6 +468,18 @@ LCM_TABLE = Table({
     "url": Str(nonempty=True, doc="LCM provider URL, e.g. udpm://239.255.76.67:7667?ttl=0"),
     "allow_routed_ttl": Bool(doc="allow a udpm ttl above 1 (traffic beyond this subnet)"),
 })
+
+
+def lcm_ttl(url: str) -> int:
+    """The multicast ttl of a udpm URL (LCM's default 0 when not given); 0 for other providers."""
+    m = re.fullmatch(r"udpm://[^?]*(?:\?(.*))?", url)
+    if not m:
+        return 0
+    for item in (m.group(1) or "").split("&"):
+        k, _, v = item.partition("=")
+        if k == "ttl" and v.isdigit():
+            return int(v)
+    return 0
 
 
 def resolve_lcm_url(cli: str | None = None, config: str | None = None, *, allow_routed_ttl: bool = False,

@@ -139,3 +139,31 @@ def test_each_binary_follows_the_rule(binary):
             assert (warning in r.stderr) if warning else "deprecated" not in r.stderr
         finally:
             col.close()
+
+
+@pytest.mark.parametrize("binary", paths.BINARIES)
+def test_each_binary_refuses_a_routed_ttl_without_the_flag(binary):
+    url = private_url().replace("ttl=0", "ttl=2")
+    r = subprocess.run([str(paths.find_binary(binary)), "--lcm-url", url, "--duration", "0.1"], env=_env(),
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2
+    assert r.stderr.strip() == (f"{binary}: LCM URL '{url}': ttl=2 sends the bus beyond the local network "
+                                "(ttl=0: this host, ttl=1: this subnet); pass --allow-routed-ttl if that is meant")
+    r = subprocess.run([str(paths.find_binary(binary)), "--lcm-url", url.replace("ttl=2", "ttl=256"),
+                        "--allow-routed-ttl", "--duration", "0.1"], env=_env(), capture_output=True, text=True,
+                       timeout=30)
+    assert r.returncode == 2 and "ttl must be in 0..255" in r.stderr
+    # the flag is an option every binary knows (here with a ttl that needs none)
+    r = subprocess.run([str(paths.find_binary(binary)), "--lcm-url", private_url(), "--allow-routed-ttl",
+                        "--duration", "0.1"], env=_env(), capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+
+
+def test_launch_tells_the_binaries_when_a_routed_ttl_is_allowed(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[lcm]\nurl = "udpm://239.255.76.67:7667?ttl=3"\nallow_routed_ttl = true\n'
+                   '[processes.f]\nbinary = "psvf-fixture"\nargs = ["--period", "0.03"]\n[processes.x]\nbinary = "other"\n')
+    c = LaunchConfig.load(cfg)
+    assert [p.args for p in c.processes] == [["--allow-routed-ttl", "--period", "0.03"], []]
+    cfg.write_text(cfg.read_text().replace("ttl=3", "ttl=1"))
+    assert [p.args for p in LaunchConfig.load(cfg).processes] == [["--period", "0.03"], []]

@@ -191,7 +191,36 @@ std::string resolve_lcm_url(const std::string& url) {
   return kDefaultLcmUrl;
 }
 
-Bus::Bus(const std::string& url) : lcm_(resolve_lcm_url(url)) {
+void check_lcm_ttl(const std::string& url, bool allow_routed_ttl) {
+  if (url.rfind("udpm://", 0) != 0) return;
+  const auto q = url.find('?');
+  if (q == std::string::npos) return;  // LCM's default ttl is 0
+  for (size_t pos = q + 1; pos < url.size();) {
+    size_t end = url.find('&', pos);
+    if (end == std::string::npos) end = url.size();
+    const std::string item = url.substr(pos, end - pos);
+    if (item.rfind("ttl=", 0) == 0) {
+      const std::string v = item.substr(4);
+      if (v.empty() || v.size() > 3 || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) > 255)
+        throw std::invalid_argument("LCM URL '" + url + "': ttl must be in 0..255, got '" + v + "'");
+      if (std::stoi(v) > 1 && !allow_routed_ttl)
+        throw std::invalid_argument("LCM URL '" + url + "': ttl=" + v +
+                                    " sends the bus beyond the local network (ttl=0: this host, ttl=1: this subnet); "
+                                    "pass --allow-routed-ttl if that is meant");
+    }
+    pos = end + 1;
+  }
+}
+
+namespace {
+std::string checked_url(const std::string& url, bool allow_routed_ttl) {
+  std::string resolved = resolve_lcm_url(url);
+  check_lcm_ttl(resolved, allow_routed_ttl);
+  return resolved;
+}
+}  // namespace
+
+Bus::Bus(const std::string& url, bool allow_routed_ttl) : lcm_(checked_url(url, allow_routed_ttl)) {
   if (!lcm_.good()) throw std::runtime_error("LCM could not be initialised with URL '" + resolve_lcm_url(url) + "'");
 }
 

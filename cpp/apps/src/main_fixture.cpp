@@ -10,6 +10,7 @@ namespace {
 const char* kUsage = R"(usage: psvf-fixture [options]
   --process NAME           name on the status channel (default psvf-fixture)
   --lcm-url URL             LCM provider (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)
+  --allow-routed-ttl        accept a udpm ttl above 1 (traffic beyond this subnet)
   --period S                input tick (default 0.03)
   --c-tau C | c1,...,c6     residual attenuation until a trial sets it (default 0.2)
   --method greedy|cone      (default greedy)

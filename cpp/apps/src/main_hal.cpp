@@ -12,6 +12,7 @@ namespace {
 const char* kUsage = R"(usage: psvf-hal [options]
   --process NAME           name on the status channel (default psvf-hal)
   --lcm-url URL            LCM provider (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)
+  --allow-routed-ttl       accept a udpm ttl above 1 (traffic beyond this subnet)
   --arm sim|none           arm backend (default sim)
   --arm-q0 q1,...,q7       initial WAM joints, rad
   --sim-rate HZ            WAM dynamics rate (default 2000)

@@ -10,6 +10,7 @@ namespace {
 const char* kUsage = R"(usage: psvf-wam-control [options]
   --process NAME           name on the status channel (default psvf-wam-control)
   --lcm-url URL             LCM provider (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)
+  --allow-routed-ttl        accept a udpm ttl above 1 (traffic beyond this subnet)
   --robot NAME|URDF         arm model (default wam); --frame NAME (default palm)
   --period S                control period (default 0.002)
   --twist-timeout S         hold without a valid twist (default 0.1, at most 0.1)

@@ -40,7 +40,7 @@ inline int node_main(int argc, char** argv, const char* name, const char* usage,
     // Before LCM starts its receive thread, so that thread inherits SCHED_FIFO too.
     const bool want_rt = realtime_priority > 0 && args.has("realtime");
     const bool rt = want_rt && enable_realtime(realtime_priority);
-    Bus bus(args.str("lcm-url", ""));
+    Bus bus(args.str("lcm-url", ""), args.has("allow-routed-ttl"));
     if (want_rt && !rt) bus.counters().add("realtime_unavailable");
     NodeContext ctx{args, bus, 0.0, {}};
     ctx.duration = args.num("duration", 0.0);

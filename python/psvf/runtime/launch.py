@@ -138,8 +138,12 @@ class LaunchConfig:
         launch = data.get("launch", {})
         cfg.healthy_timeout = launch.get("healthy_timeout", cfg.healthy_timeout)
         cfg.shutdown_timeout = launch.get("shutdown_timeout", cfg.shutdown_timeout)
+        # the binaries refuse a ttl above 1 unless told it was allowed
+        routed = ["--allow-routed-ttl"] if sc.lcm_ttl(cfg.url) > 1 else []
         for name, p in data["processes"].items():
-            cfg.processes.append(ProcessSpec(name, p["binary"], list(p.get("args", [])), p.get("status", p["binary"])))
+            extra = routed if Path(p["binary"]).name in paths.BINARIES else []
+            cfg.processes.append(ProcessSpec(name, p["binary"], [*extra, *p.get("args", [])],
+                                             p.get("status", p["binary"])))
         cfg.trial = data.get("trial")
         return cfg
 

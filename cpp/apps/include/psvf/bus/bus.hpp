@@ -124,6 +124,10 @@ inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 /// stderr), else kDefaultLcmUrl. (The Python side: psvf._schema.resolve_lcm_url.)
 std::string resolve_lcm_url(const std::string& url);
 
+/// Throws std::invalid_argument if the udpm URL `url` has a ttl above 255, or above 1 (traffic
+/// that crosses routers) without `allow_routed_ttl` (the `--allow-routed-ttl` option).
+void check_lcm_ttl(const std::string& url, bool allow_routed_ttl);
+
 /// An LCM connection with guarded, counted subscriptions.
 ///
 /// Handlers run in the thread that calls handle_until()/handle_for(). A message that
@@ -134,8 +138,9 @@ class Bus {
   /// Messages LCM queues per subscription before it drops the oldest (LCM's default is 30).
   static constexpr int kQueueCapacity = 256;
   /// \param[in] url  LCM provider URL, e.g. "udpm://239.255.76.67:7667?ttl=0" ("" = resolve_lcm_url's rule)
-  /// Throws std::runtime_error if LCM cannot be initialised.
-  explicit Bus(const std::string& url);
+  /// \param[in] allow_routed_ttl  accept a udpm ttl above 1 (see check_lcm_ttl)
+  /// Throws std::invalid_argument for a refused ttl, std::runtime_error if LCM cannot be initialised.
+  explicit Bus(const std::string& url, bool allow_routed_ttl = false);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
