@@ -50,20 +50,17 @@ def did_you_mean(word: str, choices) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+_TYPE_NAMES = ((bool, "a boolean"), (int, "an integer"), (float, "a number"), (str, "a string"),
+               (list, "a list"), (Mapping, "a table"))  # bool before int: a bool is an int
+
+
 def _type_name(value: Any) -> str:
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, int):
-        return "an integer"
-    if isinstance(value, float):
-        return "a number"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, Mapping):
-        return "a table"
-    return type(value).__name__
+    return next((name for t, name in _TYPE_NAMES if isinstance(value, t)), type(value).__name__)
+
+
+def _expect(ok: bool, what: str, value: Any) -> None:
+    if not ok:
+        raise _Problem(f"must be {what}, got {_type_name(value)} ({value!r})")
 
 
 class _Problem(Exception):
@@ -154,8 +151,7 @@ class Str(Spec):
         return "a string"
 
     def validate(self, value, key):
-        if not isinstance(value, str):
-            raise _Problem(f"must be a string, got {_type_name(value)} ({value!r})")
+        _expect(isinstance(value, str), "a string", value)
         if self.nonempty and not value:
             raise _Problem("must not be empty")
         if self.choices is not None and value not in self.choices:
@@ -179,8 +175,7 @@ class Bool(Spec):
         return "a boolean"
 
     def validate(self, value, key):
-        if not isinstance(value, bool):
-            raise _Problem(f"must be true or false, got {_type_name(value)} ({value!r})")
+        _expect(isinstance(value, bool), "true or false", value)
         return value
 
 
@@ -249,8 +244,7 @@ class Table(Spec):
         return "a table"
 
     def validate(self, value, key):
-        if not isinstance(value, Mapping):
-            raise _Problem(f"must be a table, got {_type_name(value)} ({value!r})")
+        _expect(isinstance(value, Mapping), "a table", value)
         out = {}
         for k, v in value.items():
             if k not in self.fields:
@@ -277,8 +271,7 @@ class MapOf(Spec):
         return "a table"
 
     def validate(self, value, key):
-        if not isinstance(value, Mapping):
-            raise _Problem(f"must be a table, got {_type_name(value)} ({value!r})")
+        _expect(isinstance(value, Mapping), "a table", value)
         if len(value) < self.min_len:
             raise _Problem(f"must have at least {self.min_len} entr{'y' if self.min_len == 1 else 'ies'}")
         out = {}
