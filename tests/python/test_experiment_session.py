@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from _experiment_helpers import fast_impl
 from psvf.experiment import config, protocol, runner
-from psvf.experiment.session import Session, read_rows
+from psvf.experiment.session import Session, SessionError, read_rows
 from psvf.sim import SUCCESS, TIMEOUT, make_pipeline
 
 PLANT, IMPL = fast_impl()
@@ -74,9 +74,10 @@ def test_resume_after_interruption_mid_trial_matches_uninterrupted(tmp_path):
 def test_resume_refuses_another_config_and_create_refuses_overwrite(tmp_path):
     cfg = small_cfg(**{"session.trials_per_subject": 1, "session.subjects": 1})
     runner.run_session(cfg, tmp_path / "s", PLANT, workers=1, progress=False, impl=IMPL)
-    with pytest.raises(FileExistsError):
+    with pytest.raises(SessionError, match="already holds a session"):
         runner.run_session(cfg, tmp_path / "s", PLANT, workers=1, progress=False, impl=IMPL)
-    with pytest.raises(ValueError, match="another configuration"):
+    with pytest.raises(SessionError, match="--subjects = 2, but the session was started with "
+                                           "config.session.subjects = 1"):
         runner.run_session(small_cfg(), tmp_path / "s", PLANT, resume=True, workers=1, progress=False, impl=IMPL)
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import sys
 import time
 from pathlib import Path
@@ -41,13 +42,7 @@ def register(subparsers) -> None:
 
 def _config(args):
     from psvf.experiment.config import load_config
-    from psvf.experiment.session import Session
-    if args.resume:
-        if args.out is None:
-            raise SystemExit("--resume needs --out DIR")
-        sess = Session(args.out)
-        if sess.exists():
-            return sess.manifest()["config"]
+    from psvf.experiment.session import Session, SessionError
     over = {}
     if args.subjects is not None:
         over["session.subjects"] = args.subjects
@@ -57,9 +52,40 @@ def _config(args):
         over["session.mode"] = args.mode
     if args.seed is not None:
         over["session.seed"] = args.seed
+    if args.resume:
+        # the session's own configuration, with what this command line gives on top: the runner
+        # refuses to resume when that differs from the manifest, naming the field
+        if args.out is None:
+            raise SessionError("--resume needs --out DIR")
+        sess = Session(args.out)
+        if not sess.exists():
+            sess.resume()            # refuses: names the missing directory or manifest
+        if args.config is not None:
+            return load_config(args.config, over)
+        cfg = copy.deepcopy(sess.manifest()["config"])
+        for key, value in over.items():
+            section, name = key.split(".")
+            cfg[section][name] = value
+        return cfg
     return load_config(args.config, over)
 
 
+def _session_errors(fn):
+    """A session that cannot be used as asked: one line ``psvf: error: ...``, exit status 2."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapped(args):
+        from psvf.session import SessionError
+        try:
+            return fn(args)
+        except SessionError as e:
+            print(f"psvf: error: {e}", file=sys.stderr)
+            return 2
+    return wrapped
+
+
+@_session_errors
 def _run(args) -> int:
     cfg = _config(args)
     out = args.out or Path("sessions") / time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
@@ -88,13 +114,21 @@ def _run(args) -> int:
     return 0
 
 
+def _verified(path: Path):
+    """The session in ``path``, verified and repaired (repairs said on stderr), or SessionError."""
+    from psvf.experiment.session import Session, SessionError
+    sess = Session(path)
+    if not sess.path.is_dir():
+        raise SessionError(f"{path}: no such session directory")
+    sess.verify(repair=True).say()
+    return sess
+
+
+@_session_errors
 def _score(args) -> int:
     import numpy as np
     from psvf import scoring, stats
-    from psvf.experiment.session import Session
-    sess = Session(args.dir)
-    if not sess.exists():
-        raise SystemExit(f"{args.dir}: no session (manifest.json missing)")
+    sess = _verified(args.dir)
     rows = sess.all_rows()
     from tqdm import tqdm
     for r in tqdm(rows, desc="scoring", unit="trial"):
@@ -119,11 +153,10 @@ def _score(args) -> int:
     return 0
 
 
+@_session_errors
 def _report(args) -> int:
     from psvf.experiment.report import write_report
-    from psvf.experiment.session import Session
-    if not Session(args.dir).exists():
-        raise SystemExit(f"{args.dir}: no session (manifest.json missing)")
+    _verified(args.dir)
     print(write_report(args.dir))
     return 0
 

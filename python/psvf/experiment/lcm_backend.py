@@ -307,33 +307,29 @@ def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = T
 
     url = url or os.environ.get("PSVF_LCM_URL", paths.DEFAULT_URL)
     session = Session(out, durable=True)
+    from psvf.experiment.runner import mark_interrupted
     try:
         _run_session(cfg, session, resume, progress, url)
     except KeyboardInterrupt:
         # Ctrl-C at any moment after the manifest says "running" (also before the first trial)
         # leaves a session marked interrupted, with trials.csv rebuilt.
-        if session.exists() and session.manifest().get("status") == "running":
-            session.merge_trials()
-            session.mark("interrupted")
+        mark_interrupted(session)
         raise
 
 
 def _run_session(cfg: Mapping, session, resume: bool, progress: bool, url: str) -> None:
     from tqdm import tqdm
 
-    from psvf.experiment.runner import run_subject
+    from psvf.experiment.runner import open_session, run_subject
     from psvf.runtime.launch import Launcher
     from psvf.subjects import make_subjects
 
     out = str(session.path)
     n_subj = cfg["session"]["subjects"]
-    if resume and session.exists():
-        if session.manifest()["config"] != cfg:
-            raise ValueError(f"{out}: the session was started with another configuration; resume it with the same one")
-        session.begin_resume()
-    else:
-        session.create(cfg, "lcm", [s.to_dict() for s in make_subjects(n_subj, cfg["session"]["seed"])],
-                       {"plant": "runtime (psvf-hal sim)", "lcm_url": url, "lcm_logs": []})
+    run = {"plant": "runtime (psvf-hal sim)"} if resume else \
+        {"plant": "runtime (psvf-hal sim)", "lcm_url": url, "lcm_logs": []}
+    if not open_session(session, cfg, "lcm", resume, run, make_subjects(n_subj, cfg["session"]["seed"])):
+        return
     logdir = Path(out) / "lcm"
     logdir.mkdir(exist_ok=True)
     log = logdir / f"run_{len(list(logdir.glob('run_*.lcm'))) + 1:02d}.lcm"

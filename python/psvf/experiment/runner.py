@@ -12,6 +12,7 @@ import multiprocessing as mp
 import os
 import queue as queue_mod
 import signal
+import sys
 import time
 from typing import Callable, Mapping, Sequence
 
@@ -21,6 +22,7 @@ from scipy.spatial.transform import Rotation
 from psvf import scoring
 from psvf.experiment import protocol
 from psvf.experiment.session import Session
+from psvf.session import worker_dies_with_parent
 from psvf.sim import SUCCESS, make_pipeline
 from psvf.subjects import DecoderNoise, Operator, SubjectParams, make_subjects
 
@@ -119,7 +121,7 @@ def trial_row(spec: protocol.TrialSpec, samples: Mapping[str, np.ndarray], mode:
         "timeout": spec.timeout, "duration": float(samples["time"][-1]),
         "trans_dev": scoring.translational_deviation(pos, c.start_position, c.target_position),
         "rot_dev": scoring.rotational_deviation(quat, c.start_quat, c.target_quat),
-        "final_distance": fd, "final_angle": fa, "n_samples": int(len(samples["time"])),
+        "final_distance": fd, "final_angle": fa, "n_samples": int(len(samples["time"])), "faults": "",
     }
     for name, v in (("start_", c.start_position), ("target_", c.target_position), ("cylinder_", c.cylinder_position)):
         for ax, x in zip("xyz", v):
@@ -187,6 +189,7 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
         if hasattr(pipeline, "cylinder_pose"):
             samples["cylinder_pose_measured"] = pipeline.cylinder_pose
         row = trial_row(spec, samples, cfg["session"]["mode"])
+        row["faults"] = getattr(pipeline, "trial_faults", "")   # the distributed system reports its faults
         session.commit_trial(rows, row, samples)
         rows.append(row)
         ran += 1
@@ -200,6 +203,7 @@ _worker_queue = None
 
 def _worker_init(q) -> None:
     global _worker_queue
+    worker_dies_with_parent()                      # no worker outlives a killed session process
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent handles Ctrl-C and stops the pool
     _worker_queue = q
 
@@ -217,7 +221,6 @@ def run_session(cfg: Mapping, out: str, plant: str | None = None, resume: bool =
     \\param workers       processes (default: the number of CPUs, at most the subjects); 1 runs in-process
     \\param interrupt_at  (subject, trial, step): injected interruption, in-process only (tests)
     """
-    plant = plant or default_plant()
     session = Session(out)
     n_subj = cfg["session"]["subjects"]
     subjects = make_subjects(n_subj, cfg["session"]["seed"])
@@ -226,10 +229,40 @@ def run_session(cfg: Mapping, out: str, plant: str | None = None, resume: bool =
     except KeyboardInterrupt:
         # Ctrl-C at any moment after the manifest says "running" (also between writing it and the
         # first trial) leaves a session marked interrupted, with trials.csv rebuilt.
-        if session.exists() and session.manifest().get("status") == "running":
-            session.merge_trials()
-            session.mark("interrupted")
+        mark_interrupted(session)
         raise
+
+
+#: names of the manifest fields as the command line spells them (for --resume refusals)
+RESUME_LABELS = {"config.session.seed": "--seed", "config.session.subjects": "--subjects",
+                 "config.session.trials_per_subject": "--trials", "config.session.mode": "--mode",
+                 "plant": "--plant", "backend": "--backend"}
+
+
+def mark_interrupted(session: Session) -> None:
+    """After Ctrl-C: a session whose manifest says "running" is indexed and marked interrupted."""
+    try:
+        running = session.exists() and session.manifest().get("status") == "running"
+    except ValueError:
+        return
+    if running:
+        session.merge_trials()
+        session.mark("interrupted")
+
+
+def open_session(session: Session, cfg: Mapping, backend: str, resume: bool, run: Mapping, subjects) -> bool:
+    """Creates the session, or (``resume``) verifies and reopens it, refusing a config, backend or
+    ``run`` field (e.g. the plant) that differs from the manifest. Returns False when a resumed
+    session is already complete (said on stderr) and there is nothing to run."""
+    if resume:
+        m, _ = session.resume({"config": cfg, "backend": backend, **run}, RESUME_LABELS, say=sys.stderr)
+        if session.complete(m):
+            print(f"psvf: session {session.path} is complete ({len(m['trials'])} trials); nothing to run",
+                  file=sys.stderr)
+            return False
+        return True
+    session.create(cfg, backend, [s.to_dict() for s in subjects], run)
+    return True
 
 
 def _run_session(cfg, session, subjects, plant, resume, workers, progress, impl, interrupt_at) -> Session:
@@ -237,14 +270,11 @@ def _run_session(cfg, session, subjects, plant, resume, workers, progress, impl,
 
     out = session.path
     n_subj = cfg["session"]["subjects"]
-    if resume and session.exists():
-        m = session.manifest()
-        if m["config"] != cfg:
-            raise ValueError(f"{out}: the session was started with another configuration; resume it with the same one")
-        plant = m.get("plant", plant)
-        session.begin_resume()
-    else:
-        session.create(cfg, "inproc", [s.to_dict() for s in subjects], {"plant": plant})
+    if resume and plant is None and session.exists():
+        plant = session.manifest().get("plant")
+    if not open_session(session, cfg, "inproc", resume, {"plant": plant or default_plant()}, subjects):
+        return session
+    plant = plant or default_plant()
     total = n_subj * cfg["session"]["trials_per_subject"]
     done = len(session.all_rows())
     workers = workers or min(os.cpu_count() or 1, n_subj)
