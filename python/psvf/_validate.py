@@ -10,19 +10,40 @@ def _shape(a: np.ndarray) -> str:
     return str(tuple(a.shape))
 
 
-def as_float_array(x, name: str) -> np.ndarray:
+#: dtype kinds accepted as real numbers: signed and unsigned integers, floating point
+REAL_KINDS = "iuf"
+
+
+def describe(x, raw: np.ndarray | None = None) -> str:
+    """What x is, for an error message ("an array of complex128", "list of <U3", "str")."""
+    if isinstance(x, np.ndarray):
+        return f"an array of {x.dtype}"
+    what = type(x).__name__
+    if raw is not None and raw.ndim > 0:
+        what += f" of {raw.dtype}"
+    return what
+
+
+def require_real(x, name: str) -> np.ndarray:
+    """np.asarray(x) (no cast) when x is a real number or an array-like of real numbers; else a
+    TypeError naming the argument — before any cast, so complex values never lose their imaginary
+    part and strings, objects, datetimes and bools are never converted."""
     if x is None:
-        raise ValueError(f"{name}: expected an array of numbers, got None")
+        raise TypeError(f"{name}: expected an array of numbers, got None")
+    if isinstance(x, (bool, np.bool_)):
+        raise TypeError(f"{name}: expected an array of real numbers (int or float), got bool")
     try:
         raw = np.asarray(x)
-        # strings ("0.5") would be parsed and complex values silently lose their imaginary part
-        if raw.dtype.kind in "USVc":
-            raise TypeError
-        a = raw.astype(np.float64, copy=False)
-    except (TypeError, ValueError):
-        what = type(x).__name__ if not isinstance(x, np.ndarray) else f"an array of {x.dtype}"
-        raise ValueError(f"{name}: expected an array of numbers, got {what}") from None
-    return a
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{name}: expected an array of numbers, got {type(x).__name__} ({e})") from None
+    if raw.dtype.kind not in REAL_KINDS:
+        raise TypeError(f"{name}: expected an array of real numbers (int or float), got {describe(x, raw)}")
+    return raw
+
+
+def as_float_array(x, name: str) -> np.ndarray:
+    """float64 array of x (TypeError naming the argument unless x is real numbers)."""
+    return require_real(x, name).astype(np.float64, copy=False)
 
 
 def finite(a: np.ndarray, name: str) -> np.ndarray:
@@ -52,11 +73,11 @@ def rows(x, name: str, cols: int, what: str) -> np.ndarray:
 
 def scalar(x, name: str, low: float | None = None, high: float | None = None,
            low_open: bool = False) -> float:
-    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
-        if isinstance(x, np.ndarray) and x.ndim == 0:
-            x = x.item()
-        else:
-            raise ValueError(f"{name}: expected a number, got {type(x).__name__}")
+    if isinstance(x, np.ndarray) and x.ndim == 0:
+        require_real(x, name)
+        x = x.item()
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
+        raise TypeError(f"{name}: expected a real number, got {type(x).__name__}")
     v = float(x)
     if not np.isfinite(v):
         raise ValueError(f"{name}: expected a finite number, got a non-finite value ({v})")
@@ -88,17 +109,23 @@ def c_tau(x, n: int, name: str = "c_tau"):
 def quaternion(x, name: str) -> np.ndarray:
     """(4,) finite non-zero quaternion (x, y, z, w), returned normalised."""
     a = vector(x, name, 4)
-    norm = float(np.linalg.norm(a))
-    if norm < 1e-12:
+    scale = float(np.max(np.abs(a)))           # scaled first: entries near the float range do not overflow
+    if scale * (np.linalg.norm(a / scale) if scale > 0 else 0.0) < 1e-12:
         raise ValueError(f"{name}: the quaternion (x, y, z, w) must be non-zero, got {a.tolist()}")
-    return a / norm
+    a = a / scale
+    return a / np.linalg.norm(a)
 
 
 def quaternions(x, name: str) -> np.ndarray:
     """(m, 4) finite non-zero quaternions (x, y, z, w), returned normalised."""
     a = rows(x, name, 4, "quaternions (x, y, z, w)")
-    norms = np.linalg.norm(a, axis=1)
-    if a.shape[0] and norms.min() < 1e-12:
+    if not a.shape[0]:
+        return a
+    scale = np.max(np.abs(a), axis=1, keepdims=True)   # scaled first: no overflow near the float range
+    safe = np.where(scale > 0, scale, 1.0)
+    norms = np.linalg.norm(a / safe, axis=1) * scale[:, 0]
+    if norms.min() < 1e-12:
         i = int(np.argmin(norms))
         raise ValueError(f"{name}: the quaternion in row {i} is zero")
-    return a / norms[:, None] if a.shape[0] else a
+    b = a / safe
+    return b / np.linalg.norm(b, axis=1, keepdims=True)

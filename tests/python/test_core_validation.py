@@ -21,11 +21,11 @@ def fixture(request):
     ([1.0, 0.0, -INF], r"phi: contains a non-finite value \(-inf\) at index 2"),
     ([1.0, 2.0], r"phi: expected shape \(3,\), got \(2,\)"),
     (np.ones((3, 1)), r"phi: expected shape \(3,\), got \(3, 1\)"),
-    ("abc", r"phi: expected an array of numbers, got str"),
+    ("abc", r"phi: expected an array of real numbers \(int or float\), got str"),
     (None, r"phi: expected an array of numbers, got None"),
 ])
 def test_bad_phi(fixture, phi, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(TypeError if "numbers" in match else ValueError, match=match):
         fixture.filter(phi, D3)
 
 
@@ -53,26 +53,36 @@ def test_bad_delta_star(fixture, delta, match):
     ([0.1, 0.2], r"c_tau: expected a scalar or shape \(3,\), got \(2,\)"),
     (NAN, r"c_tau: .*non-finite"),
     ([0.1, INF, 0.3], r"c_tau: .*non-finite"),
-    ("x", r"c_tau: expected an array of numbers, got str"),
+    ("x", r"c_tau: expected an array of real numbers \(int or float\), got str"),
 ])
 def test_bad_c_tau(c_tau, match):
-    with pytest.raises(ValueError, match=match):
+    err = TypeError if "real numbers" in match else ValueError
+    with pytest.raises(err, match=match):
         psvf.PositiveSpanFixture(3, c_tau)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(err, match=match):
         psvf.filter_command(D3, [1.0, 2.0, 3.0], c_tau)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(err, match=match):
         psvf.LinearFixture(D3[:, :1], c_tau)
     f = psvf.PositiveSpanFixture(3, 0.3)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(err, match=match):
         f.c_tau = c_tau
     assert np.allclose(f.c_tau, 0.3)  # unchanged
 
 
 def test_bad_construction_arguments():
-    with pytest.raises(ValueError, match=r"n: the command dimension must be >= 1, got 0"):
+    with pytest.raises(ValueError, match=r"n: expected an integer in \[1, 1024\], got 0"):
         psvf.PositiveSpanFixture(0, 0.5)
-    with pytest.raises(ValueError, match=r"capacity: must be >= 0, got -1"):
+    with pytest.raises(ValueError, match=r"capacity: expected an integer in \[0, 1048576\], got -1"):
         psvf.PositiveSpanFixture(3, 0.5, capacity=-1)
+    # the upper bounds are checked before anything is allocated (was a MemoryError)
+    with pytest.raises(ValueError, match=r"capacity: expected an integer in \[0, 1048576\], got 1000000000"):
+        psvf.PositiveSpanFixture(3, 0.5, capacity=10**9)
+    with pytest.raises(ValueError, match=r"capacity: .*got 10000000000000000000000000000000"):
+        psvf.PositiveSpanFixture(3, 0.5, capacity=10**31)
+    with pytest.raises(ValueError, match=r"n: expected an integer in \[1, 1024\], got 100000"):
+        psvf.PositiveSpanFixture(100000, 0.5)
+    with pytest.raises(TypeError, match=r"capacity: expected an integer, got float"):
+        psvf.PositiveSpanFixture(3, 0.5, capacity=4.0)
     with pytest.raises(ValueError, match=r'method: expected "greedy" or "cone", got "fast"'):
         psvf.PositiveSpanFixture(3, 0.5, "fast")
     with pytest.raises(ValueError, match=r"method: expected"):
@@ -123,7 +133,7 @@ def test_generator_and_rotation_errors():
         (lambda: fixtures.toward_poses(np.ones((4, 3)), np.ones((3, 4)), [0, 0, 0], [0, 0, 0, 1]), r"quats: expected one quaternion per point"),
         (lambda: fixtures.toward_poses(np.ones((1, 3)), np.ones((1, 4)), [0, 0, 0], [0, 0, 0, 1], -1.0), r"rot_scale"),
         (lambda: fixtures.path_following(np.ones((3, 3)), [0, 0, 0], 0.0), r"spacing: expected a finite arc length > 0"),
-        (lambda: fixtures.path_following(np.ones((3, 3)), [0, 0, 0], 0.1, ahead=-1), r"ahead: must be >= 0"),
+        (lambda: fixtures.path_following(np.ones((3, 3)), [0, 0, 0], 0.1, ahead=-1), r"ahead: expected an integer in \[0, "),
         (lambda: fixtures.path_following(np.ones((0, 3)), [0, 0, 0], 0.1), r"path: expected at least one vertex"),
         (lambda: fixtures.proximal_subset(np.zeros((0, 3)), [0, 0, 0]), r"points: expected at least one target"),
         (lambda: fixtures.proximal_subset(np.zeros((2, 3)), [0, 0, 0], 0.0), r"cm_per_unit"),
@@ -146,16 +156,22 @@ def test_generator_and_rotation_errors():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], "0.5"), r"c_tau: expected an array of numbers, got str"),
-    (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], ["0.5"] * 3), r"c_tau: expected an array of numbers"),
+    (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], "0.5"), r"c_tau: expected an array of real numbers.*, got str"),
+    (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], ["0.5"] * 3), r"c_tau: expected an array of real numbers"),
     (lambda: psvf.filter_command(D3, [1.0, 2.0, 3.0], np.full(3, 0.5 + 1j)),
-     r"c_tau: expected an array of numbers, got an array of complex128"),
-    (lambda: psvf.ortho_impedance(["1", "0", "0"], 0.2), r"direction: expected an array of numbers"),
-    (lambda: rotations.log(np.array([0, 0, 0, 1 + 1j])), r"q: expected an array of numbers"),
+     r"c_tau: expected an array of real numbers.*, got an array of complex128"),
+    (lambda: psvf.ortho_impedance(["1", "0", "0"], 0.2), r"direction: expected an array of real numbers"),
+    (lambda: rotations.log(np.array([0, 0, 0, 1 + 1j])), r"q: expected an array of real numbers"),
+    (lambda: psvf.project(np.eye(6)[:, :1] * (1 + 5j), [1, 0, 0, 0, 0, 0]), r"delta_star: .*complex128"),
+    (lambda: psvf.filter_command(np.eye(3).astype(object), [1.0, 2.0, 3.0], 0.5), r"delta_star: .*object"),
+    (lambda: psvf.pos_vectors(np.eye(3).astype("datetime64[s]"), [1.0, 2.0, 3.0]), r"delta_star: .*datetime64"),
+    (lambda: psvf.pos_vectors(np.eye(3), np.array(["1", "2", "3"])), r"phi: .*<U1"),
+    (lambda: psvf.fixtures.toward_poses([[1, 0, 0]], [[0, 0, 0, 1]], [0, 0, 0], [0, 0, 0, 1], np.complex128(1)),
+     r"rot_scale: expected an array of real numbers.*complex128"),
 ])
 def test_strings_and_complex_are_not_numbers(call, match):
-    # numpy would parse "0.5" and drop imaginary parts; the Python-side checks must not
-    with pytest.raises(ValueError, match=match):
+    # numpy would parse "0.5" and drop imaginary parts: every such input is a TypeError before any cast
+    with pytest.raises(TypeError, match=match):
         call()
 
 

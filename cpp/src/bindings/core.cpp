@@ -42,14 +42,38 @@ std::string shape_str(const py::array& a) {
   return s.str();
 }
 
+/// Throws TypeError naming `name` unless h is a real number or an array-like of real numbers
+/// (integer or floating dtype); runs before any cast, so complex values never lose their
+/// imaginary part, and strings, objects, datetimes and bools are never converted.
+void require_real(py::handle h, const char* name) {
+  py::array raw;
+  if (py::isinstance<py::array>(h)) {
+    raw = py::reinterpret_borrow<py::array>(h);
+  } else {
+    raw = py::array::ensure(h);  // np.asarray(h): no cast
+    if (!raw) {
+      PyErr_Clear();
+      return;  // not array-like: the conversion that follows reports it
+    }
+  }
+  const char kind = raw.dtype().kind();
+  if (kind == 'i' || kind == 'u' || kind == 'f') return;
+  std::string what = py::isinstance<py::array>(h)
+                         ? "an array of " + std::string(py::str(raw.dtype()))
+                         : std::string(py::str(py::type::handle_of(h).attr("__name__")));
+  if (!py::isinstance<py::array>(h) && raw.ndim() > 0) what += " of " + std::string(py::str(raw.dtype()));
+  throw py::type_error(std::string(name) + ": expected an array of real numbers (int or float), got " + what);
+}
+
 template <typename A>
 A as_array(py::handle h, const char* name) {
-  if (h.is_none()) fail(std::string(name) + ": expected an array of numbers, got None");
+  if (h.is_none()) throw py::type_error(std::string(name) + ": expected an array of numbers, got None");
+  require_real(h, name);
   A a = A::ensure(h);
   if (!a) {
     PyErr_Clear();
-    fail(std::string(name) + ": expected an array of numbers, got " +
-         std::string(py::str(py::type::handle_of(h).attr("__name__"))));
+    throw py::type_error(std::string(name) + ": expected an array of numbers, got " +
+                         std::string(py::str(py::type::handle_of(h).attr("__name__"))));
   }
   return a;
 }
@@ -142,15 +166,49 @@ bool is_scalar(py::handle h) {
 }
 
 double scalar_arg(py::handle h, const char* name) {
-  if (py::isinstance<py::bool_>(h)) fail(std::string(name) + ": expected a number, got bool");
+  if (py::isinstance<py::bool_>(h)) throw py::type_error(std::string(name) + ": expected a number, got bool");
+  require_real(h, name);
   double v;
   try {
     v = py::float_(py::reinterpret_borrow<py::object>(h)).cast<double>();
   } catch (const py::error_already_set&) {
-    fail(std::string(name) + ": expected a number, got " +
-         std::string(py::str(py::type::handle_of(h).attr("__name__"))));
+    throw py::type_error(std::string(name) + ": expected a number, got " +
+                         std::string(py::str(py::type::handle_of(h).attr("__name__"))));
   }
   return v;
+}
+
+/// A finite real number (ValueError naming it otherwise).
+double finite_scalar_arg(py::handle h, const char* name) {
+  const double v = scalar_arg(h, name);
+  if (!std::isfinite(v)) fail(std::string(name) + ": expected a finite number, got " + std::to_string(v));
+  return v;
+}
+
+/// An integer in [lo, hi] (TypeError for a non-integer, ValueError naming it when out of range);
+/// checked before anything is allocated from it.
+long long int_arg(py::handle h, const char* name, long long lo, long long hi) {
+  if (py::isinstance<py::bool_>(h) || !(py::isinstance<py::int_>(h) || py::hasattr(h, "__index__")))
+    throw py::type_error(std::string(name) + ": expected an integer, got " +
+                         std::string(py::str(py::type::handle_of(h).attr("__name__"))));
+  py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(h.ptr()));
+  if (!i) {
+    PyErr_Clear();
+    throw py::type_error(std::string(name) + ": expected an integer");
+  }
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+  if (overflow || v < lo || v > hi)
+    fail(std::string(name) + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+         "], got " + std::string(py::str(i)));
+  return v;
+}
+
+/// Throws ValueError naming `name` when a result computed from finite input overflowed.
+void require_finite_result(const double* p, py::ssize_t count, const char* name) {
+  for (py::ssize_t i = 0; i < count; ++i)
+    if (!std::isfinite(p[i]))
+      fail(std::string(name) + ": values too large: the result overflows (rescale the input)");
 }
 
 void check_status(Status st, const char* context) {
@@ -206,9 +264,10 @@ std::vector<int> head(const std::vector<int>& v, int k) {
 
 // ---- PositiveSpanFixture ----------------------------------------------------------------------
 
-PositiveSpanFixture make_fixture(int n, py::handle c_tau, py::handle method, int capacity) {
+PositiveSpanFixture make_fixture(py::handle n_arg, py::handle c_tau, py::handle method, py::handle capacity_arg) {
   const Method meth = method_arg(method);
-  if (n < 1) fail("n: the command dimension must be >= 1, got " + std::to_string(n));
+  const int n = static_cast<int>(int_arg(n_arg, "n", 1, kMaxDimension));
+  const int capacity = static_cast<int>(int_arg(capacity_arg, "capacity", 0, kMaxCapacity));
   if (is_scalar(c_tau)) return PositiveSpanFixture(n, scalar_arg(c_tau, "c_tau"), meth, capacity);
   CArray c = as_array<CArray>(c_tau, "c_tau");
   if (c.ndim() != 1 || c.shape(0) != n)
@@ -291,7 +350,12 @@ OneShot one_shot_args(py::handle delta_star, py::handle phi) {
   CArray p = vector_arg(phi, "phi", -1);
   const auto n = static_cast<int>(p.shape(0));
   if (n < 1) fail("phi: expected a non-empty vector, got shape (0,)");
+  if (n > kMaxDimension)
+    fail("phi: expected at most " + std::to_string(kMaxDimension) + " entries, got shape " + shape_str(p));
   FArray d = fixture_matrix(delta_star, "delta_star", n);
+  if (d.shape(1) > kMaxCapacity)
+    fail("delta_star: expected at most " + std::to_string(kMaxCapacity) + " fixture vectors (columns), got " +
+         shape_str(d));
   return {p, d, n, static_cast<int>(d.shape(1))};
 }
 
@@ -385,7 +449,8 @@ Line/plane virtual fixture (Bettini et al., paper eq. 1): v = c (f_δ + c_τ ⊙
 
 LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
 )doc")
-      .def(py::init([](py::handle delta, py::handle c_tau, double c) {
+      .def(py::init([](py::handle delta, py::handle c_tau, py::handle c_arg) {
+             const double c = scalar_arg(c_arg, "c");
              FArray d = fixture_matrix(delta, "delta", -1);
              Eigen::MatrixXd dm = mmap(d);
              if (is_scalar(c_tau)) return LinearFixture(dm, scalar_arg(c_tau, "c_tau"), c);
@@ -427,8 +492,9 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
   m.def("rotation_angle", [](py::handle a, py::handle b) {
         return rotation_angle(quat_arg(a, "q1"), quat_arg(b, "q2"));
       }, py::arg("q1"), py::arg("q2"), "total angle (rad, [0, π]) between two orientations");
-  m.def("integrate_world", [](py::handle q, py::handle omega, double dt) {
+  m.def("integrate_world", [](py::handle q, py::handle omega, py::handle dt_arg) {
         CArray w = vector_arg(omega, "omega", 3);
+        const double dt = scalar_arg(dt_arg, "dt");
         if (!std::isfinite(dt)) fail("dt: expected a finite time step (s), got " + std::to_string(dt));
         return quat_out(integrate_world(quat_arg(q, "q"), Eigen::Vector3d(vmap(w)), dt));
       }, py::arg("q"), py::arg("omega"), py::arg("dt"), "exp(ω dt) ⊗ q, normalised (x, y, z, w)");
@@ -442,6 +508,7 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
         Eigen::Map<Eigen::MatrixXd> o(out.mutable_data(), 6, mm);
         check_status(fixtures::toward_points(Eigen::Map<const Eigen::Matrix3Xd>(pts.data(), 3, mm),
                                              Eigen::Vector3d(vmap(pp)), o), "toward_points");
+        require_finite_result(out.data(), out.size(), "points");
         return out;
       }, py::arg("points"), py::arg("p"));
   m.def("toward_orientations", [](py::handle quats, py::handle q) {
@@ -453,7 +520,8 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
                                                    quat_arg(q, "q"), o), "toward_orientations");
         return out;
       }, py::arg("quats"), py::arg("q"));
-  m.def("toward_poses", [](py::handle points, py::handle quats, py::handle p, py::handle q, double rot_scale) {
+  m.def("toward_poses", [](py::handle points, py::handle quats, py::handle p, py::handle q, py::handle rot_scale_arg) {
+        const double rot_scale = scalar_arg(rot_scale_arg, "rot_scale");
         CArray pts = rows_arg(points, "points", 3, "positions");
         CArray qs = quat_rows_arg(quats, "quats");
         if (pts.shape(0) != qs.shape(0))
@@ -468,9 +536,12 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
                                             Eigen::Map<const Eigen::Matrix4Xd>(qs.data(), 4, mm),
                                             Eigen::Vector3d(vmap(pp)), quat_arg(q, "q"), rot_scale, o),
                      "toward_poses");
+        if (!o.topRows<3>().allFinite()) require_finite_result(o.data(), o.size(), "points");
+        require_finite_result(o.data(), o.size(), "rot_scale");
         return out;
       }, py::arg("points"), py::arg("quats"), py::arg("p"), py::arg("q"), py::arg("rot_scale") = 1.0);
-  m.def("proximal_subset", [](py::handle points, py::handle p, double cm_per_unit) {
+  m.def("proximal_subset", [](py::handle points, py::handle p, py::handle cm_arg) {
+        const double cm_per_unit = scalar_arg(cm_arg, "cm_per_unit");
         CArray pts = rows_arg(points, "points", 3, "positions");
         CArray pp = vector_arg(p, "p", 3);
         if (!(std::isfinite(cm_per_unit) && cm_per_unit > 0.0))
@@ -491,8 +562,11 @@ points `spacing` (m, arc length) ahead of it (and behind, for bidirectional foll
 
 PathFollower(path (K, 3), spacing, ahead=3, behind=0); .generate(p (3,)) -> (6, 1 + ahead + behind)
 )doc")
-      .def(py::init([](py::handle path, double spacing, int ahead, int behind) {
+      .def(py::init([](py::handle path, py::handle spacing_arg, py::handle ahead_arg, py::handle behind_arg) {
              CArray pts = rows_arg(path, "path", 3, "polyline vertices");
+             const double spacing = scalar_arg(spacing_arg, "spacing");
+             const int ahead = static_cast<int>(int_arg(ahead_arg, "ahead", 0, kMaxCapacity));
+             const int behind = static_cast<int>(int_arg(behind_arg, "behind", 0, kMaxCapacity));
              return fixtures::PathFollower(
                  Eigen::Matrix3Xd(Eigen::Map<const Eigen::Matrix3Xd>(pts.data(), 3, pts.shape(0))),
                  spacing, ahead, behind);
@@ -503,15 +577,21 @@ PathFollower(path (K, 3), spacing, ahead=3, behind=0); .generate(p (3,)) -> (6, 
              auto out = mat6_out(f.columns());
              Eigen::Map<Eigen::MatrixXd> o(out.mutable_data(), 6, f.columns());
              check_status(f.generate(Eigen::Vector3d(vmap(pp)), o), "generate");
+             require_finite_result(out.data(), out.size(), "p");
              return out;
            }, py::arg("p"))
-      .def("point_at", [](const fixtures::PathFollower& f, double s) {
+      .def("point_at", [](const fixtures::PathFollower& f, py::handle s_arg) {
+             const double s = scalar_arg(s_arg, "s");
              if (!std::isfinite(s)) fail("s: expected a finite arc length (m), got " + std::to_string(s));
-             return Eigen::Vector3d(f.point_at(s));
+             const Eigen::Vector3d x = f.point_at(s);
+             require_finite_result(x.data(), 3, "s");
+             return x;
            }, py::arg("s"))
       .def("nearest_arc_length", [](const fixtures::PathFollower& f, py::handle p) {
              CArray pp = vector_arg(p, "p", 3);
-             return f.nearest_arc_length(Eigen::Vector3d(vmap(pp)));
+             const double s = f.nearest_arc_length(Eigen::Vector3d(vmap(pp)));
+             require_finite_result(&s, 1, "p");
+             return s;
            }, py::arg("p"))
       .def_property_readonly("columns", &fixtures::PathFollower::columns)
       .def_property_readonly("length", &fixtures::PathFollower::length)

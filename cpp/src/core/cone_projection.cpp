@@ -19,7 +19,12 @@ constexpr double kZeroLength = 1e-150;  // columns this short are ignored (λ = 
 
 ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
   if (n < 1) detail::fail("n: the command dimension must be >= 1, got " + std::to_string(n));
+  if (n > kMaxDimension)
+    detail::fail("n: the command dimension must be <= " + std::to_string(kMaxDimension) + ", got " +
+                 std::to_string(n));
   if (capacity < 0) detail::fail("capacity: must be >= 0, got " + std::to_string(capacity));
+  if (capacity > kMaxCapacity)
+    detail::fail("capacity: must be <= " + std::to_string(kMaxCapacity) + ", got " + std::to_string(capacity));
   lambda_.setZero(capacity);
   colnorm_.setZero(capacity);
   scale_.setZero(capacity);

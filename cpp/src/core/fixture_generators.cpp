@@ -5,6 +5,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "psvf/core/positive_span_fixture.hpp"  // kMaxCapacity
 #include "psvf/core/rotations.hpp"
 
 namespace psvf::fixtures {
@@ -64,6 +65,8 @@ Status toward_poses(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
 
 ProximalSelector::ProximalSelector(int capacity) : capacity_(capacity) {
   if (capacity < 0) detail::fail("capacity: must be >= 0, got " + std::to_string(capacity));
+  if (capacity > kMaxCapacity)
+    detail::fail("capacity: must be <= " + std::to_string(kMaxCapacity) + ", got " + std::to_string(capacity));
   order_.resize(static_cast<size_t>(capacity));
   dist2_.resize(static_cast<size_t>(capacity));
   indices_.reserve(static_cast<size_t>(capacity));

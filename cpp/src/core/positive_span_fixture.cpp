@@ -64,8 +64,13 @@ double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, doubl
 
 void require_sizes(int n, int capacity) {
   if (n < 1) detail::fail("n: the command dimension must be >= 1, got " + std::to_string(n));
+  if (n > kMaxDimension)
+    detail::fail("n: the command dimension must be <= " + std::to_string(kMaxDimension) + ", got " +
+                 std::to_string(n));
   if (capacity < 0)
     detail::fail("capacity: must be >= 0, got " + std::to_string(capacity));
+  if (capacity > kMaxCapacity)
+    detail::fail("capacity: must be <= " + std::to_string(kMaxCapacity) + ", got " + std::to_string(capacity));
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ Status toward_poses(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
 /// nearest to the current position, nearest first, d being the distance in cm to the nearest.
 class ProximalSelector {
  public:
-  /// \param[in] capacity  largest number of targets m (≥ 0); allocates all workspace
+  /// \param[in] capacity  largest number of targets m (0 ≤ capacity ≤ kMaxCapacity); allocates all workspace
   explicit ProximalSelector(int capacity);
 
   /// Selects the subset. Never allocates, never throws.

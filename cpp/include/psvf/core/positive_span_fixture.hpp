@@ -23,6 +23,13 @@ struct GreedyTolerances {
   double residual = 1e-12;
 };
 
+/// Largest command dimension n a selector, projector or fixture accepts (its workspace holds
+/// n × n matrices); checked before allocating.
+inline constexpr int kMaxDimension = 1024;
+/// Largest capacity (fixture columns m per call) a selector, projector or fixture accepts
+/// (its workspace holds a few vectors of this length); checked before allocating.
+inline constexpr int kMaxCapacity = 1 << 20;
+
 /// Greedy positive-span vector selection (paper eqs. 6–11) with preallocated workspace.
 ///
 /// Picks, in turn, the column of δ* with the largest scalar projection φ'·d'/‖d'‖, deflates φ'
@@ -33,8 +40,8 @@ struct GreedyTolerances {
 /// when a column is scaled by a positive factor.
 class GreedySelector {
  public:
-  /// \param[in] n         command dimension (≥ 1)
-  /// \param[in] capacity  largest number of fixture columns m that select() will take (≥ 0)
+  /// \param[in] n         command dimension (1 ≤ n ≤ kMaxDimension)
+  /// \param[in] capacity  largest number of fixture columns m that select() will take (0 ≤ capacity ≤ kMaxCapacity)
   /// Throws std::invalid_argument on bad sizes. Allocates all workspace here.
   GreedySelector(int n, int capacity, GreedyTolerances tol = {});
 
@@ -86,7 +93,7 @@ class GreedySelector {
 class ConeProjector {
  public:
   /// \param[in] n         command dimension (≥ 1)
-  /// \param[in] capacity  largest number of fixture columns m (≥ 0)
+  /// \param[in] capacity  largest number of fixture columns m (0 ≤ capacity ≤ kMaxCapacity)
   ConeProjector(int n, int capacity);
 
   /// Solves the NNLS. Never allocates, never throws.
@@ -143,10 +150,10 @@ class ConeProjector {
 /// columns; filter() then runs every tick without allocating or throwing.
 class PositiveSpanFixture {
  public:
-  /// \param[in] n         command dimension (≥ 1)
+  /// \param[in] n         command dimension (1 ≤ n ≤ kMaxDimension)
   /// \param[in] c_tau     residual attenuation c_τ, scalar applied to all n dims, in [0, 1]
   /// \param[in] method    kGreedy (paper) or kCone (exact)
-  /// \param[in] capacity  largest number of fixture columns m per call (≥ 0)
+  /// \param[in] capacity  largest number of fixture columns m per call (0 ≤ capacity ≤ kMaxCapacity)
   /// Throws std::invalid_argument naming the bad argument.
   PositiveSpanFixture(int n, double c_tau, Method method = Method::kGreedy, int capacity = 64);
   /// \param[in] c_tau     per-dimension attenuation (dim n), each entry in [0, 1]
