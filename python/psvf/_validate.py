@@ -123,9 +123,91 @@ def quaternions(x, name: str) -> np.ndarray:
         return a
     scale = np.max(np.abs(a), axis=1, keepdims=True)   # scaled first: no overflow near the float range
     safe = np.where(scale > 0, scale, 1.0)
-    norms = np.linalg.norm(a / safe, axis=1) * scale[:, 0]
+    with np.errstate(over="ignore"):                   # only compared with a small threshold
+        norms = np.linalg.norm(a / safe, axis=1) * scale[:, 0]
     if norms.min() < 1e-12:
         i = int(np.argmin(norms))
         raise ValueError(f"{name}: the quaternion in row {i} is zero")
     b = a / safe
     return b / np.linalg.norm(b, axis=1, keepdims=True)
+
+
+# ---------------------------------------------------------------- compiled classes and functions
+
+def _split_top(s: str) -> list[str]:
+    """Splits a signature's parameter list at the commas outside brackets and quotes."""
+    out, depth, quote, cur = [], 0, None, []
+    for ch in s:
+        if quote:
+            quote = None if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            out.append("".join(cur).strip())
+            cur = []
+            continue
+        cur.append(ch)
+    if "".join(cur).strip():
+        out.append("".join(cur).strip())
+    return out
+
+
+def _numeric_parameters(fn) -> list[tuple[str, bool]] | None:
+    """(name, is_numeric) of each parameter of a pybind11 function, from its signature line
+    (numeric: an array-like, float or int annotation); None when there is no single signature."""
+    doc = (getattr(fn, "__doc__", None) or "").splitlines()
+    if not doc or "(" not in doc[0] or doc[0].startswith("Overloaded"):
+        return None
+    head = doc[0]
+    start = head.index("(") + 1
+    depth, end = 1, start
+    while end < len(head) and depth:
+        depth += {"(": 1, ")": -1}.get(head[end], 0)
+        end += 1
+    params = []
+    for p in _split_top(head[start:end - 1]):
+        name, _, ann = p.partition(":")
+        ann = ann.split("=")[0]
+        params.append((name.strip().lstrip("*"),
+                       any(k in ann for k in ("ArrayLike", "numpy", "SupportsFloat", "SupportsInt", "SupportsIndex"))
+                       or ann.strip() in ("float", "int")))
+    return params
+
+
+def real_arguments(fn):
+    """Wraps a compiled function so that every numeric parameter (array-like, float, int) is
+    checked with ``require_real`` (TypeError naming it) before pybind11 casts it; None passes
+    (optional arguments). Functions without a single parseable signature are returned as is."""
+    import functools
+
+    params = _numeric_parameters(fn)
+    if params is None or getattr(fn, "_psvf_real_arguments", False):
+        return fn
+    positional = [name for name, _ in params]
+    numeric = {name for name, is_num in params if is_num}
+
+    @functools.wraps(fn)
+    def checked(*args, **kwargs):
+        for name, value in zip(positional, args):
+            if name in numeric and value is not None:
+                require_real(value, name)
+        for name, value in kwargs.items():
+            if name in numeric and value is not None:
+                require_real(value, name)
+        return fn(*args, **kwargs)
+
+    checked._psvf_real_arguments = True
+    return checked
+
+
+def guard_compiled_class(cls) -> None:
+    """Applies ``real_arguments`` in place to the constructor and every public method of a
+    pybind11 class (its instances created anywhere then check their numeric arguments)."""
+    for name, attr in list(vars(cls).items()):
+        if (name == "__init__" or not name.startswith("_")) and type(attr).__name__ in (
+                "instancemethod", "builtin_function_or_method"):
+            setattr(cls, name, real_arguments(attr))

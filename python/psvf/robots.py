@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from . import _validate as _v
 from ._core import (  # noqa: F401  (re-exported)
     ArmSim,
     CartesianVelocityController,
@@ -25,8 +26,14 @@ from ._core import (  # noqa: F401  (re-exported)
     RobotModel,
     TargetPositioner,
     TwistSolver,
-    pid_gains_from_model,
 )
+from ._core import pid_gains_from_model as _pid_gains_from_model
+
+# Real numbers only: every numeric argument of the compiled robot classes is checked (TypeError
+# naming it for complex, object, string, datetime or bool arrays) before pybind11 casts it.
+for _cls in (ArmSim, CartesianVelocityController, JointPid, RobotModel, TargetPositioner, TwistSolver):
+    _v.guard_compiled_class(_cls)
+pid_gains_from_model = _v.real_arguments(_pid_gains_from_model)
 
 __all__ = [
     "ArmSim", "CartesianVelocityController", "DensoPositioner", "JointPid", "RobotModel", "TargetPositioner",
@@ -98,8 +105,8 @@ def load(name: str = "wam", tip: str | None = None, base: str | None = None) -> 
 
 def pose_from_pq(position, quat_xyzw) -> np.ndarray:
     """(4, 4) homogeneous transform from a position (3,) m and a scalar-last quaternion (4,)."""
-    p = np.asarray(position, dtype=float)
-    q = np.asarray(quat_xyzw, dtype=float)
+    p = _v.as_float_array(position, "position")
+    q = _v.as_float_array(quat_xyzw, "quat_xyzw")
     if p.shape != (3,):
         raise ValueError(f"position must have shape (3,), got {p.shape}")
     if q.shape != (4,):
@@ -116,7 +123,7 @@ def pose_from_pq(position, quat_xyzw) -> np.ndarray:
 
 def pq_from_pose(T) -> tuple[np.ndarray, np.ndarray]:
     """Position (3,) m and scalar-last quaternion (4,) of a (4, 4) homogeneous transform."""
-    T = np.asarray(T, dtype=float)
+    T = _v.as_float_array(T, "T")
     if T.shape != (4, 4):
         raise ValueError(f"pose must have shape (4, 4), got {T.shape}")
     if not np.all(np.isfinite(T)):

@@ -9,7 +9,9 @@ Translational deviation (metres)
 
         trans_dev = (1/T) Σ_k ‖p_k − (a + s_k (b − a))‖
 
-    i.e. the mean distance of the trajectory from the segment (not the infinite line).
+    i.e. the mean distance of the trajectory from the segment (not the infinite line). All
+    coordinates are divided by the largest magnitude before anything is squared, so the result
+    is finite for any finite input (or refused when it lies beyond the float range).
 
 Rotational deviation (radians)
     The Slerp path (Shoemake 1985) from the start orientation ``q_a`` to the target ``q_b``
@@ -34,6 +36,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _validate as _v
+
 __all__ = [
     "translational_deviation",
     "rotational_deviation",
@@ -42,50 +46,61 @@ __all__ = [
 ]
 
 
-def _as_array(x, shape_tail: tuple, name: str) -> np.ndarray:
-    a = np.asarray(x, dtype=float)
-    if a.ndim != len(shape_tail) or any(t is not None and s != t for s, t in zip(a.shape, shape_tail)):
-        raise ValueError(f"{name} must have shape {tuple('T' if t is None else t for t in shape_tail)}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite")
-    return a
-
-
-def distance_to_segment(positions, start, target) -> np.ndarray:
-    """Distance [m] of each position (T, 3) from the segment start (3,) → target (3,); returns (T,)."""
-    p = _as_array(positions, (None, 3), "positions")
-    a = _as_array(start, (3,), "start")
-    b = _as_array(target, (3,), "target")
+def _segment_scaled(positions, start, target) -> tuple[np.ndarray, float]:
+    """Distances of the positions from the segment divided by a common scale, and that scale:
+    every coordinate is divided by the largest magnitude first, so nothing squared overflows
+    (or underflows) whatever the units."""
+    p = _v.rows(positions, "positions", 3, "positions (x, y, z)")
+    a = _v.vector(start, "start", 3)
+    b = _v.vector(target, "target", 3)
+    scale = max(float(np.max(np.abs(p))) if p.size else 0.0, float(np.max(np.abs(a))), float(np.max(np.abs(b))))
+    if scale == 0.0:
+        return np.zeros(len(p)), 1.0
+    p, a, b = p / scale, a / scale, b / scale
     ab = b - a
     L2 = float(ab @ ab)
     if L2 == 0.0:
-        return np.linalg.norm(p - a, axis=1)
-    s = np.clip((p - a) @ ab / L2, 0.0, 1.0)
-    return np.linalg.norm(p - (a + s[:, None] * ab), axis=1)
+        return np.linalg.norm(p - a, axis=1), scale
+    # the closest point measured from the nearer end of the segment, so that nothing is lost when the
+    # ends differ in magnitude by more than the float precision
+    s_a = np.clip((p - a) @ ab / L2, 0.0, 1.0)
+    s_b = np.clip((p - b) @ -ab / L2, 0.0, 1.0)
+    from_a = np.linalg.norm(p - (a + s_a[:, None] * ab), axis=1)
+    from_b = np.linalg.norm(p - (b - s_b[:, None] * ab), axis=1)
+    return np.where(s_a <= 0.5, from_a, from_b), scale
+
+
+def _unscale(x, scale: float, what: str):
+    out = x * scale
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"positions: the {what} overflows the float range (coordinates up to {scale:.3g}); "
+                         "rescale the positions")
+    return out
+
+
+def distance_to_segment(positions, start, target) -> np.ndarray:
+    """Distance [m] of each position (T, 3) from the segment start (3,) → target (3,); returns (T,).
+    Overflow-safe: the coordinates are scaled before squaring; a distance beyond the float range
+    is refused with ValueError."""
+    d, scale = _segment_scaled(positions, start, target)
+    return _unscale(d, scale, "distance")
 
 
 def translational_deviation(positions, start, target) -> float:
     """Mean distance [m] of the trajectory ``positions`` (T, 3) from the straight segment
     ``start`` (3,) → ``target`` (3,). See the module doc for the formula."""
-    d = distance_to_segment(positions, start, target)
+    d, scale = _segment_scaled(positions, start, target)
     if d.size == 0:
-        raise ValueError("positions must hold at least one sample, got shape (0, 3)")
-    return float(d.mean())
-
-
-def _unit(q: np.ndarray, name: str) -> np.ndarray:
-    n = np.linalg.norm(q, axis=-1, keepdims=True)
-    if np.any(n < 1e-12):
-        raise ValueError(f"{name} must be non-zero quaternions")
-    return q / n
+        raise ValueError("positions: must hold at least one sample, got shape (0, 3)")
+    return float(_unscale(min(float(d.mean()), float(d.max())), scale, "mean distance"))
 
 
 def angle_to_slerp_path(quats, start, target) -> np.ndarray:
     """Angle [rad] of each orientation ``quats`` (T, 4, scalar-last) to the closest orientation on
     the Slerp path ``start`` (4,) → ``target`` (4,); returns (T,). See the module doc."""
-    q = _unit(_as_array(quats, (None, 4), "quats"), "quats")
-    qa = _unit(_as_array(start, (4,), "start"), "start")
-    qb = _unit(_as_array(target, (4,), "target"), "target")
+    q = _v.quaternions(quats, "quats")
+    qa = _v.quaternion(start, "start")
+    qb = _v.quaternion(target, "target")
     c = float(qa @ qb)
     if c < 0.0:  # the short way round
         qb, c = -qb, -c
@@ -112,5 +127,5 @@ def rotational_deviation(quats, start, target) -> float:
     orientation on the Slerp path ``start`` (4,) → ``target`` (4,). See the module doc."""
     ang = angle_to_slerp_path(quats, start, target)
     if ang.size == 0:
-        raise ValueError("quats must hold at least one sample, got shape (0, 4)")
+        raise ValueError("quats: must hold at least one sample, got shape (0, 4)")
     return float(ang.mean())
