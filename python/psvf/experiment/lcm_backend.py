@@ -12,7 +12,9 @@ with this protocol's corner mapping), records every channel with ``lcm-logger`` 
   ``PSVF_TARGET_SET`` (republished every 0.5 s) and a START event to ``PSVF_TRIAL``;
 - every 30 ms the subject's input is published on ``PSVF_GAMEPAD``; ``psvf-fixture`` filters it into
   ``PSVF_TWIST``; the palm pose (``WAM_PALM``) is tested against the target region on every message;
-- success or the timeout ends the trial (END event, zero input).
+- success or the timeout ends the trial (END event, zero input);
+- a runtime process that dies (other than the HAL) is started again at once and the trial it
+  died in is marked in the ``faults`` column of trials.csv (``RestartWatch``).
 
 The trial table, samples and manifest are the same as for ``inproc`` (files fsynced).
 """
@@ -78,6 +80,11 @@ class LcmPipeline:
         self.lc.subscribe("PSVF_TWIST", self._on_twist)
         self.lc.subscribe("TARGET_POSE", self._on_target_pose)
         self._cyl = np.full(7, np.nan)
+        #: optional ``watch() -> list[str]``, called every 50 ms while waiting: faults of the runtime
+        #: (a process that died and was restarted); they are recorded against the current trial
+        self.watch = None
+        self._last_watch = 0.0
+        self._faults: list[str] = []
 
     # -- messages
     def _on_palm(self, channel, data):
@@ -113,8 +120,11 @@ class LcmPipeline:
             left = deadline - time.monotonic()
             if left <= 0:
                 break
-            self.lc.handle_timeout(max(1, int(left * 1000)))
+            self.lc.handle_timeout(max(1, min(50, int(left * 1000))))
             now = time.monotonic()
+            if self.watch is not None and now - self._last_watch >= 0.05:
+                self._last_watch = now
+                self._faults.extend(self.watch())
             if self._target_set is not None and now - self._last_ts > 0.5:
                 self._publish_target_set()
             if self._state == RUNNING and now - self._t0 >= self._timeout:
@@ -206,9 +216,12 @@ class LcmPipeline:
         self._tp, self._tq = np.asarray(target_position, float), np.asarray(target_quat, float)
         self._rr, self._ra, self._timeout = float(region_radius), float(region_angle), float(timeout)
         self._state = TIMEOUT  # not running while positioning
+        self._faults = []      # faults from here to the end of the trial are the trial's
         tid = self.trial_id
         if not self.move_to(start_position, start_quat, 900000 + tid):
-            return False
+            # a process restarted during positioning: once more, now that it runs again
+            if not (self._faults and self.move_to(start_position, start_quat, 900000 + tid)):
+                return False
         self._set_targets(tid, boundary_points, boundary_quats, c_tau)
         self._phi[:] = 0
         self._v[:] = 0
@@ -249,6 +262,11 @@ class LcmPipeline:
     def success_time(self) -> float:
         return self._success_time
 
+    @property
+    def trial_faults(self) -> str:
+        """The runtime faults seen since the current trial began ("" when none), "; "-separated."""
+        return "; ".join(self._faults)
+
     position = property(lambda self: self._p.copy())
     quat = property(lambda self: self._q.copy())
     phi = property(lambda self: self._phi.copy())
@@ -279,6 +297,29 @@ def launch_config(cfg: Mapping, url: str):
                 "--corners", ",".join(repr(float(x)) for x in corners)]},
         },
     }, "<experiment>")
+
+
+class RestartWatch:
+    """Keeps the runtime's processes up during a session: a process of ``launcher`` that died is
+    reported (the trial it happened in is marked) and started again with the same arguments
+    (the HAL, which owns the arm, holds it meanwhile). A dead HAL or logger ends the session."""
+
+    def __init__(self, launcher, url: str):
+        from psvf.runtime import paths
+        self.launcher = launcher
+        self.argv = {p.name: [str(paths.find_binary(p.binary)), "--lcm-url", url, *p.args]
+                     for p in launcher.config.processes}
+        self.restarts: dict[str, int] = {}
+
+    def __call__(self) -> list[str]:
+        faults = []
+        for name, code in self.launcher.dead():
+            if name not in self.argv or name == "hal":
+                raise RuntimeError(f"lcm backend: {name} died (exit {code}); the session stops")
+            self.launcher._spawn(name, self.argv[name])
+            self.restarts[name] = self.restarts.get(name, 0) + 1
+            faults.append(f"{name} died (exit {code}), restarted")
+        return faults
 
 
 def _wait_healthy(launcher, pipe: LcmPipeline) -> None:
@@ -326,8 +367,7 @@ def _run_session(cfg: Mapping, session, resume: bool, progress: bool, url: str) 
 
     out = str(session.path)
     n_subj = cfg["session"]["subjects"]
-    run = {"plant": "runtime (psvf-hal sim)"} if resume else \
-        {"plant": "runtime (psvf-hal sim)", "lcm_url": url, "lcm_logs": []}
+    run = {} if resume else {"plant": "runtime (psvf-hal sim)", "lcm_url": url, "lcm_logs": []}
     if not open_session(session, cfg, "lcm", resume, run, make_subjects(n_subj, cfg["session"]["seed"])):
         return
     logdir = Path(out) / "lcm"
@@ -349,6 +389,7 @@ def _run_session(cfg: Mapping, session, resume: bool, progress: bool, url: str) 
         launcher.start()
         pipe = LcmPipeline(cfg, url)
         _wait_healthy(launcher, pipe)
+        pipe.watch = RestartWatch(launcher, url)
         for s in range(1, n_subj + 1):
             run_subject(cfg, out, s, "runtime", _Q(), pipeline=pipe)
     finally:
