@@ -78,7 +78,10 @@ def scalar(x, name: str, low: float | None = None, high: float | None = None,
         x = x.item()
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
         raise TypeError(f"{name}: expected a real number, got {type(x).__name__}")
-    v = float(x)
+    try:
+        v = float(x)
+    except OverflowError:
+        raise ValueError(f"{name}: {x} is beyond the float range") from None
     if not np.isfinite(v):
         raise ValueError(f"{name}: expected a finite number, got a non-finite value ({v})")
     if low is not None and (v < low or (low_open and v == low)):
@@ -181,7 +184,9 @@ def _numeric_parameters(fn) -> list[tuple[str, bool]] | None:
 def real_arguments(fn):
     """Wraps a compiled function so that every numeric parameter (array-like, float, int) is
     checked with ``require_real`` (TypeError naming it) before pybind11 casts it; None passes
-    (optional arguments). Functions without a single parseable signature are returned as is."""
+    (optional arguments). A non-finite result (from finite input out of any physical range) is
+    refused with ValueError naming the numeric arguments given. Functions without a single
+    parseable signature are returned as is."""
     import functools
 
     params = _numeric_parameters(fn)
@@ -192,16 +197,31 @@ def real_arguments(fn):
 
     @functools.wraps(fn)
     def checked(*args, **kwargs):
-        for name, value in zip(positional, args):
+        given = []
+        for name, value in [*zip(positional, args), *kwargs.items()]:
             if name in numeric and value is not None:
                 require_real(value, name)
-        for name, value in kwargs.items():
-            if name in numeric and value is not None:
-                require_real(value, name)
-        return fn(*args, **kwargs)
+                given.append(name)
+        out = fn(*args, **kwargs)
+        if not _all_finite(out):     # finite input, non-finite result: refused, naming what was given
+            raise ValueError(f"{', '.join(given) or fn.__name__}: out of range (the result is not finite); "
+                             "use values of physical size")
+        return out
 
     checked._psvf_real_arguments = True
     return checked
+
+
+def _all_finite(out) -> bool:
+    if isinstance(out, np.ndarray):
+        return out.dtype.kind not in "fc" or bool(np.all(np.isfinite(out)))
+    if isinstance(out, float):
+        return np.isfinite(out)
+    if isinstance(out, dict):
+        return all(_all_finite(v) for v in out.values())
+    if isinstance(out, (list, tuple)):
+        return all(_all_finite(v) for v in out)
+    return True
 
 
 def guard_compiled_class(cls) -> None:

@@ -33,6 +33,16 @@ def exp(r) -> np.ndarray:
     """Unit quaternion(s) (x, y, z, w), w ≥ 0, of rotation vector(s) in rad: (3,) -> (4,), (m, 3) -> (m, 4)."""
     a = _v.as_float_array(r, "r")
     rv = _v.rows(a, "r", 3, "rotation vectors") if a.ndim == 2 else _v.vector(a, "r", 3)
+    # angles beyond 2π: the same rotation with the angle reduced (scaled first, so that huge
+    # vectors neither overflow nor lose the axis)
+    scale = np.max(np.abs(rv), axis=-1, keepdims=True)
+    safe = np.where(scale > 0, scale, 1.0)
+    unit = rv / safe
+    theta = np.linalg.norm(unit, axis=-1, keepdims=True) * scale
+    big = theta > 2 * np.pi
+    if np.any(big):
+        axis = unit / np.where(big, np.linalg.norm(unit, axis=-1, keepdims=True), 1.0)
+        rv = np.where(big, axis * np.fmod(theta, 2 * np.pi), rv)
     q = Rotation.from_rotvec(rv).as_quat()
     return q * np.where(q[..., 3:4] < 0.0, -1.0, 1.0)
 

@@ -484,7 +484,9 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
         py::arg("q"), "rotation vector (3,) rad of a quaternion (x, y, z, w)");
   m.def("rotation_exp", [](py::handle r) {
         CArray a = vector_arg(r, "r", 3);
-        return quat_out(rotation_exp(Eigen::Vector3d(vmap(a))));
+        const Eigen::Quaterniond out = rotation_exp(Eigen::Vector3d(vmap(a)));
+        require_finite_result(out.coeffs().data(), 4, "r");
+        return quat_out(out);
       }, py::arg("r"), "quaternion (x, y, z, w) of a rotation vector (3,) rad");
   m.def("orientation_error", [](py::handle qt, py::handle q) {
         return Eigen::Vector3d(orientation_error(quat_arg(qt, "q_target"), quat_arg(q, "q")));
@@ -496,7 +498,9 @@ LinearFixture(delta (n, k), c_tau, c=1.0) with 0 < k < n and full column rank.
         CArray w = vector_arg(omega, "omega", 3);
         const double dt = scalar_arg(dt_arg, "dt");
         if (!std::isfinite(dt)) fail("dt: expected a finite time step (s), got " + std::to_string(dt));
-        return quat_out(integrate_world(quat_arg(q, "q"), Eigen::Vector3d(vmap(w)), dt));
+        const Eigen::Quaterniond out = integrate_world(quat_arg(q, "q"), Eigen::Vector3d(vmap(w)), dt);
+        require_finite_result(out.coeffs().data(), 4, "omega");   // ω dt beyond the float range
+        return quat_out(out);
       }, py::arg("q"), py::arg("omega"), py::arg("dt"), "exp(ω dt) ⊗ q, normalised (x, y, z, w)");
 
   // ---- fixture generators ------------------------------------------------------------------------
