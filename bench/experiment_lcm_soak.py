@@ -58,11 +58,11 @@ def main(argv=None) -> int:
     rng = random.Random(args.seed)
     out = args.out or Path(tempfile.mkdtemp(prefix="psvf-soak-")) / "session"
     port = 20000 + (os.getpid() * 7919) % 12000          # private, below the ephemeral range
-    env = dict(os.environ, PSVF_LCM_URL=f"udpm://239.255.76.67:{port}?ttl=0")
     cmd = [sys.executable, "-m", "psvf.cli", "experiment", "run", "--backend", "lcm", "--subjects", "1",
-           "--trials", str(args.trials), "--out", str(out), "--quiet"]
+           "--trials", str(args.trials), "--out", str(out), "--quiet",
+           "--lcm-url", f"udpm://239.255.76.67:{port}?ttl=0"]
     t0 = time.monotonic()
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     # kill points spread over the session: after 10 %, 30 %, ... of the trials
     at = [max(1, round(args.trials * (0.1 + 0.8 * k / max(1, args.kills - 1)))) for k in range(args.kills)]
     kills = []
