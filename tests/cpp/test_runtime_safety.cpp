@@ -554,7 +554,7 @@ TEST(RuntimeSafety, EstopTagIsHmacSha256) {
   m.source = "op";
   const std::vector<uint8_t> key(32, 1);
   const auto t0 = estop_tag(m, key);
-  m.tag[0] = 0xff;
+  m.tag[0] = -1;
   EXPECT_EQ(estop_tag(m, key), t0);
   m.nonce = 1;
   EXPECT_NE(estop_tag(m, key), t0);

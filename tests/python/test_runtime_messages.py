@@ -57,21 +57,35 @@ def test_binaries_are_found():
         assert paths.find_binary(name).is_file()
 
 
-def test_psvf_estop_command_publishes_the_latch_and_its_release():
+def test_psvf_estop_command_publishes_the_latch_and_its_release(tmp_path):
+    import hashlib
+    import hmac
+    import struct
     import subprocess
     import sys
     import time
 
+    from psvf.runtime import estop
     from runtime_support import Collector, private_url, wait_for
 
     url = private_url()
+    key_file = tmp_path / "estop.key"
     col = Collector(url, "PSVF_ESTOP")
     try:
+        subprocess.run([sys.executable, "-m", "psvf.cli", "estop", "--init-key", "--key-file", str(key_file)],
+                       check=True)
         subprocess.run([sys.executable, "-m", "psvf.cli", "estop", "--lcm-url", url, "--reason", "test"], check=True)
-        subprocess.run([sys.executable, "-m", "psvf.cli", "estop", "--lcm-url", url, "--reset"], check=True)
+        subprocess.run([sys.executable, "-m", "psvf.cli", "estop", "--lcm-url", url, "--reset", "--key-file",
+                        str(key_file)], check=True)
         assert wait_for(lambda: len(col.get("PSVF_ESTOP")) >= 4, 3.0)
         msgs = [m for _, m in col.get("PSVF_ESTOP")]
-        assert msgs[0].engaged and not msgs[0].reset and msgs[0].reason == "test"
-        assert not msgs[-1].engaged and msgs[-1].reset
+        assert msgs[0].engaged and not msgs[0].reset and msgs[0].reason == "test" and not any(msgs[0].tag)
+        r = msgs[-1]
+        assert not r.engaged and r.reset and abs(r.utime / 1e6 - time.time()) < 5
+        # The tag: HMAC-SHA256 under the key of the message encoded with a zero tag.
+        zero = psvf_lcm.estop_t.decode(r.encode())
+        zero.tag = [0] * 32
+        expected = hmac.new(estop.read_key(key_file), zero.encode(), hashlib.sha256).digest()
+        assert bytes(struct.pack(">32b", *r.tag)) == expected
     finally:
         col.close()

@@ -45,8 +45,13 @@ def register(subparsers) -> None:
     p.add_argument("--channels", default=None, help="channel regex (default: all)")
     p.set_defaults(func=_record)
 
-    p = subparsers.add_parser("estop", help="engage the e-stop (all motion stops and latches), or --reset it")
-    p.add_argument("--reset", action="store_true", help="release the latch instead")
+    p = subparsers.add_parser("estop", help="engage the e-stop (all motion stops and latches), or --reset it "
+                              "(signed with the operator's key)")
+    p.add_argument("--reset", action="store_true", help="release the latch instead (needs the operator's key)")
+    p.add_argument("--init-key", action="store_true", help="create the operator's key file (mode 600) and exit")
+    p.add_argument("--key-file", default=None, help="the operator's key file (default: [estop].key_file of "
+                   "--config, else $PSVF_ESTOP_KEY, else ~/.config/psvf/estop.key)")
+    p.add_argument("--config", default=None, help="runtime config whose [estop].key_file to use")
     p.add_argument("--reason", default=None)
     p.add_argument("--lcm-url", default=None)
     p.set_defaults(func=_estop)

@@ -120,19 +120,48 @@ def main_record(args) -> int:
     return 0 if rc in (0, -signal.SIGINT) else rc
 
 
+def _estop_key_file(args):
+    from . import estop
+
+    if getattr(args, "key_file", None):
+        return estop.Path(args.key_file).expanduser()
+    if getattr(args, "config", None):
+        from .launch import LaunchConfig
+        cfg = LaunchConfig.load(args.config)
+        if cfg.estop_key_file:
+            return cfg.estop_key_file
+    return estop.default_key_file()
+
+
 def main_estop(args) -> int:
-    """Publishes an e-stop (or, with --reset, the release of the latch)."""
+    """Publishes an e-stop (or, with --reset, the operator's signed release of the latch);
+    --init-key creates the operator's key file."""
     import time
 
     import lcm
     import psvf_lcm
 
-    m = psvf_lcm.estop_t()
-    m.utime = int(time.time() * 1e6)
-    m.engaged = not args.reset
-    m.reset = bool(args.reset)
-    m.source = "psvf estop"
-    m.reason = args.reason or ""
+    from . import estop
+
+    try:
+        path = _estop_key_file(args)
+        if getattr(args, "init_key", False):
+            estop.init_key(path)
+            print(f"e-stop key written to {path} (mode 600)", file=sys.stderr)
+            return 0
+        key = estop.read_key(path) if args.reset else None
+    except ValueError as e:
+        print(f"psvf: error: {e}", file=sys.stderr)
+        return 2
+    if args.reset:
+        m = estop.reset_message(key, reason=args.reason or "")
+    else:
+        m = psvf_lcm.estop_t()
+        m.utime = int(time.time() * 1e6)
+        m.engaged = True
+        m.reset = False
+        m.source = "psvf estop"
+        m.reason = args.reason or ""
     lc = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
     for _ in range(3):  # UDP: say it three times
         lc.publish("PSVF_ESTOP", m.encode())
