@@ -665,6 +665,15 @@ TEST(RuntimeSafety, SecondInstanceOfASingletonRefusesToStart) {
   }
   Bus c(url);
   EXPECT_THROW(WamControlNode(c, WamControlOptions{}), std::runtime_error);  // the same name
+  // A forged heartbeat claiming to be older does not stop the running instance: it is counted.
+  psvf_lcm::status_t forged{};
+  forged.utime = now_utime();
+  forged.process = "forged";
+  forged.instance_id = 5;
+  forged.start_utime = 1;
+  forged.num_roles = 1;
+  forged.roles = {"WAM_COMMAND"};
+  for (int i = 0; i < 3; ++i) c.publish("PSVF_STATUS_FORGED", forged);
 
   Bus h1(url), h2(url), h3(url);
   HalNode hal(h1, std::make_unique<hal::SimWam>(), nullptr, nullptr, HalOptions{});
@@ -678,5 +687,7 @@ TEST(RuntimeSafety, SecondInstanceOfASingletonRefusesToStart) {
   th.join();
   t.join();
   EXPECT_GE(a.counters().get("singleton.newcomer_refused"), 2);
+  EXPECT_EQ(a.counters().get("singleton.conflict"), 3);
+  EXPECT_FALSE(stop_requested());
   EXPECT_GE(h1.counters().get("singleton.newcomer_refused"), 1);
 }

@@ -286,6 +286,12 @@ Reject StatusPublisher::on_status(const psvf_lcm::status_t& s) {
     bus_.counters().add("singleton.newcomer_refused");
     return Reject::kNone;
   }
+  if (!claiming_) {
+    // Running already: the bus has no authentication, so a heartbeat claiming to be older is
+    // counted, never obeyed (else any datagram could stop a running HAL).
+    bus_.counters().add("singleton.conflict");
+    return Reject::kNone;
+  }
   if (conflict_.empty()) {
     std::ostringstream os;
     os << "another instance holds the role " << shared << " on this bus: " << s.process << " (instance "
@@ -298,12 +304,14 @@ Reject StatusPublisher::on_status(const psvf_lcm::status_t& s) {
 
 void StatusPublisher::claim(double window) {
   const int64_t end = monotonic_ns() + static_cast<int64_t>(window * 1e9);
+  claiming_ = true;
   while (conflict_.empty()) {
     maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {});
     const int64_t now = monotonic_ns();
     if (now >= end || stop_requested()) break;
     bus_.handle_until(std::min(end, last_ns_ + period_ns_));
   }
+  claiming_ = false;
   if (!conflict_.empty()) throw std::runtime_error(conflict_);
 }
 

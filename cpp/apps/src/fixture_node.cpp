@@ -170,7 +170,6 @@ void FixtureNode::run(double max_seconds) {
   int64_t next = start;
   status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
   while (!stop_requested() && !stop_) {
-    if (!status_.conflict().empty()) throw std::runtime_error(status_.conflict());
     next += period;
     bus_.handle_until(next);
     tick();

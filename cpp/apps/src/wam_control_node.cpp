@@ -244,7 +244,6 @@ void WamControlNode::run(double max_seconds) {
     faults_.clear();
     if (estop_) faults_.push_back("e-stop latched");
     if (last_state_ns_ == 0 || double(now - last_state_ns_) * 1e-9 > kStateTimeout) faults_.push_back("no joint state");
-    if (!status_.conflict().empty()) throw std::runtime_error(status_.conflict());
     // Healthy = running and able to control; holding for lack of a twist is normal.
     int8_t st = faults_.empty() ? psvf_lcm::status_t::HEALTHY : psvf_lcm::status_t::DEGRADED;
     status_.maybe_publish(st, rate_.rate(), faults_);

@@ -194,8 +194,9 @@ class Bus {
 /// holding one of those roles (the status channel itself is always one).
 ///
 /// Of two instances claiming a role, the one that started later (start_utime, then instance id)
-/// is the newcomer: claim() throws in it, and conflict() becomes non-empty if the race is only
-/// seen later. The earlier instance counts "singleton.newcomer_refused" and runs on.
+/// is the newcomer: claim() throws in it. The earlier instance counts "singleton.newcomer_refused"
+/// and runs on. Once claimed, a heartbeat that claims to be older is only counted
+/// ("singleton.conflict"): LCM has no authentication, and a datagram must not stop a running node.
 class StatusPublisher {
  public:
   /// \param[in] process  process name, e.g. "psvf-wam-control"; the channel is
@@ -213,8 +214,6 @@ class StatusPublisher {
   /// std::runtime_error naming the other instance if one already holds a role of ours.
   /// Call before subscribing anything that acts: only heartbeats are handled meanwhile.
   void claim(double window = kClaimWindow);
-  /// Non-empty (a message for the user) once an instance that started earlier holds one of our roles.
-  const std::string& conflict() const noexcept { return conflict_; }
   const std::string& channel() const noexcept { return channel_; }
   int64_t instance_id() const noexcept { return instance_id_; }
   int64_t start_utime() const noexcept { return start_utime_; }
@@ -233,6 +232,7 @@ class StatusPublisher {
   int64_t instance_id_ = 0;
   int64_t start_utime_ = 0;
   std::string conflict_;
+  bool claiming_ = false;
 };
 
 /// A random non-zero 64-bit instance id (std::random_device).
