@@ -2,7 +2,10 @@
 // garbage, the option reader and the statistics.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -238,4 +241,35 @@ TEST(RuntimeTestPorts, APortHeldWithoutReuseDoesNotBind) {
   EXPECT_FALSE(udp_port_bindable(ntohs(a.sin_port)));
   ::close(fd);
   EXPECT_TRUE(udp_port_bindable(ntohs(a.sin_port)));
+}
+
+namespace {
+long resident_bytes() {  // this process's RSS, from /proc/self/statm
+  long pages_total = 0, pages_resident = 0;
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return -1;
+  const int got = std::fscanf(f, "%ld %ld", &pages_total, &pages_resident);
+  std::fclose(f);
+  return got == 2 ? pages_resident * ::sysconf(_SC_PAGESIZE) : -1;
+}
+}  // namespace
+
+// The growth of 0.35 MB per 30 s that psvf-hal and psvf-wam-control showed was their loop
+// statistics filling reserved-but-untouched buffers (3-4 x 200000 samples, 8 bytes each, at
+// 500 Hz), not a leak: it stopped once they were full. Now the buffer is touched when it is made,
+// so filling it costs no page (and no page fault in the loop).
+TEST(RuntimeBus, SampleStatsTouchesItsBufferUpFrontAndKeepsTheFirstSamples) {
+  const long before_construction = resident_bytes();
+  SampleStats s(200000);
+  const long after_construction = resident_bytes();
+  for (int i = 0; i < 250000; ++i) s.add(double(i));
+  const long after_filling = resident_bytes();
+  ASSERT_GT(before_construction, 0);
+  EXPECT_GE(after_construction - before_construction, 1'400'000);  // 1.6 MB: resident at once
+  EXPECT_LT(after_filling - after_construction, 100'000);          // filling it costs nothing more
+  EXPECT_EQ(s.size(), 200000u);
+  EXPECT_EQ(s.capacity(), 200000u);
+  EXPECT_EQ(s.max(), 199999.0);  // the first 200000 kept, the rest dropped
+  EXPECT_DOUBLE_EQ(s.mean(), 199999.0 / 2.0);
+  EXPECT_DOUBLE_EQ(s.percentile(0), 0.0);
 }

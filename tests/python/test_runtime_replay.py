@@ -56,8 +56,14 @@ def test_psvf_record_writes_a_decodable_log(tmp_path):
     rec = subprocess.Popen([sys.executable, "-m", "psvf.cli", "record", str(out), "--lcm-url", url],
                            stderr=subprocess.PIPE)
     try:
-        time.sleep(1.0)
+        # Until the logger is demonstrably recording (its periodic flush shows a message in the
+        # file), warm-up messages with seq -1; a fixed sleep is not enough on a loaded machine.
         lc = lcm.LCM(url)
+        deadline = time.monotonic() + 30
+        while not (out.exists() and out.stat().st_size > 0) and time.monotonic() < deadline:
+            lc.publish("PSVF_GAMEPAD", _gamepad(-1).encode())
+            time.sleep(0.02)
+        assert out.exists() and out.stat().st_size > 0, "lcm-logger recorded nothing"
         for k in range(20):
             lc.publish("PSVF_GAMEPAD", _gamepad(k).encode())
             time.sleep(0.01)
@@ -66,7 +72,8 @@ def test_psvf_record_writes_a_decodable_log(tmp_path):
         rec.send_signal(signal.SIGINT)
         rec.wait(timeout=10)
     events = list(messages.read_log(out))
-    assert [e.msg.seq for e in events if e.channel == "PSVF_GAMEPAD"] == list(range(20))
+    seqs = [e.msg.seq for e in events if e.channel == "PSVF_GAMEPAD"]
+    assert seqs[0] == -1 and [s for s in seqs if s >= 0] == list(range(20))
 
 
 def test_psvf_record_leaves_no_logger_behind_on_sigterm(tmp_path):

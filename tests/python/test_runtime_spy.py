@@ -144,20 +144,26 @@ def test_psvf_spy_headless_leaves_no_xvfb_or_java(sig):
     p = subprocess.Popen([sys.executable, "-m", "psvf.cli", "spy", "--headless", "--lcm-url", url],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        def started():
-            tree = _spy_tree(url)
-            return len(tree) >= 4 and tree  # guard shell, xvfb-run, java, Xvfb
-        assert wait_for(started, 15.0), _spy_tree(url)
+        def programs():
+            out = {}
+            for pid in _spy_tree(url):
+                try:
+                    with open(f"/proc/{pid}/cmdline", "rb") as f:
+                        out[pid] = f.read().split(b"\0")
+                except OSError:
+                    pass
+            return out
+
+        def started():  # guard shell, xvfb-run, java and Xvfb, each exec'd (not a fork on its way)
+            progs = [a[0] for a in programs().values()]
+            return (len(progs) >= 4 and any(p.endswith(b"Xvfb") for p in progs)
+                    and any(p.endswith(b"java") for p in progs))
+        assert wait_for(started, 30.0), programs()
         tree = _spy_tree(url)
-        displays = []
-        for pid in tree:
-            with open(f"/proc/{pid}/cmdline", "rb") as f:
-                args = f.read().split(b"\0")
-            if args[0].endswith(b"Xvfb"):
-                displays.append(args[1].decode().lstrip(":"))
+        displays = [a[1].decode().lstrip(":") for a in programs().values() if a[0].endswith(b"Xvfb")]
         assert len(displays) == 1, displays
         lock = Path(f"/tmp/.X{displays[0]}-lock")
-        assert lock.exists()
+        assert wait_for(lock.exists, 10.0)
         p.send_signal(sig)
         p.wait(timeout=10)
         assert wait_for(lambda: not [pid for pid in tree if _alive(pid)], 5.0), \

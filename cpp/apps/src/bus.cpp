@@ -355,8 +355,8 @@ void RateMeter::tick(int64_t t_ns) noexcept {
 }
 
 double SampleStats::percentile(double p) const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> s(samples_);
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> s(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_));
   std::sort(s.begin(), s.end());
   double pos = std::clamp(p, 0.0, 100.0) / 100.0 * double(s.size() - 1);
   auto lo = static_cast<std::size_t>(std::floor(pos));
@@ -366,13 +366,13 @@ double SampleStats::percentile(double p) const {
 }
 
 double SampleStats::max() const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return *std::max_element(samples_.begin(), samples_.end());
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  return *std::max_element(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_));
 }
 
 double SampleStats::mean() const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return std::accumulate(samples_.begin(), samples_.end(), 0.0) / double(samples_.size());
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  return std::accumulate(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_), 0.0) / double(n_);
 }
 
 // ---------------------------------------------------------------- args

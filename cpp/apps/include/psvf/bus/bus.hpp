@@ -256,14 +256,20 @@ class RateMeter {
 };
 
 /// A preallocated sample buffer with percentiles, for loop timing statistics.
+///
+/// The whole buffer is allocated and written (zeros) at construction, so adding never touches a
+/// fresh page: no page fault in the control loop, and the process's RSS does not creep up by
+/// 8 bytes per sample as the buffer fills (which looked like a leak in long runs).
 class SampleStats {
  public:
-  explicit SampleStats(std::size_t capacity = 0) { samples_.reserve(capacity); }
-  /// Adds a sample (dropped silently once the reserved capacity is full).
+  /// \param[in] capacity  samples kept (8 bytes each, allocated and touched here)
+  explicit SampleStats(std::size_t capacity = 0) : samples_(capacity, 0.0) {}
+  /// Adds a sample (dropped silently once the buffer is full).
   void add(double x) noexcept {
-    if (samples_.size() < samples_.capacity()) samples_.push_back(x);
+    if (n_ < samples_.size()) samples_[n_++] = x;
   }
-  std::size_t size() const noexcept { return samples_.size(); }
+  std::size_t size() const noexcept { return n_; }
+  std::size_t capacity() const noexcept { return samples_.size(); }
   /// The p-th percentile (p in [0, 100]) by linear interpolation; NaN when empty.
   double percentile(double p) const;
   double max() const;
@@ -271,6 +277,7 @@ class SampleStats {
 
  private:
   std::vector<double> samples_;
+  std::size_t n_ = 0;
 };
 
 /// Minimal `--key value` / `--flag` command-line reader for the psvf binaries.
