@@ -207,8 +207,9 @@ class Bus {
 /// holding one of those roles (the status channel itself is always one).
 ///
 /// Of two instances claiming a role, the one that started later (start_utime, then instance id)
-/// is the newcomer: claim() throws in it, and conflict() becomes non-empty if the race is only
-/// seen later. The earlier instance counts "singleton.newcomer_refused" and runs on.
+/// is the newcomer: claim() throws in it. The earlier instance counts "singleton.newcomer_refused"
+/// and runs on. Once claimed, a heartbeat that claims to be older is only counted
+/// ("singleton.conflict"): LCM has no authentication, and a datagram must not stop a running node.
 class StatusPublisher {
  public:
   /// \param[in] process  process name, e.g. "psvf-wam-control"; the channel is
@@ -226,8 +227,6 @@ class StatusPublisher {
   /// std::runtime_error naming the other instance if one already holds a role of ours.
   /// Call before subscribing anything that acts: only heartbeats are handled meanwhile.
   void claim(double window = kClaimWindow);
-  /// Non-empty (a message for the user) once an instance that started earlier holds one of our roles.
-  const std::string& conflict() const noexcept { return conflict_; }
   const std::string& channel() const noexcept { return channel_; }
   int64_t instance_id() const noexcept { return instance_id_; }
   int64_t start_utime() const noexcept { return start_utime_; }
@@ -246,6 +245,7 @@ class StatusPublisher {
   int64_t instance_id_ = 0;
   int64_t start_utime_ = 0;
   std::string conflict_;
+  bool claiming_ = false;
 };
 
 /// A random non-zero 64-bit instance id (std::random_device).
@@ -269,14 +269,20 @@ class RateMeter {
 };
 
 /// A preallocated sample buffer with percentiles, for loop timing statistics.
+///
+/// The whole buffer is allocated and written (zeros) at construction, so adding never touches a
+/// fresh page: no page fault in the control loop, and the process's RSS does not creep up by
+/// 8 bytes per sample as the buffer fills (which looked like a leak in long runs).
 class SampleStats {
  public:
-  explicit SampleStats(std::size_t capacity = 0) { samples_.reserve(capacity); }
-  /// Adds a sample (dropped silently once the reserved capacity is full).
+  /// \param[in] capacity  samples kept (8 bytes each, allocated and touched here)
+  explicit SampleStats(std::size_t capacity = 0) : samples_(capacity, 0.0) {}
+  /// Adds a sample (dropped silently once the buffer is full).
   void add(double x) noexcept {
-    if (samples_.size() < samples_.capacity()) samples_.push_back(x);
+    if (n_ < samples_.size()) samples_[n_++] = x;
   }
-  std::size_t size() const noexcept { return samples_.size(); }
+  std::size_t size() const noexcept { return n_; }
+  std::size_t capacity() const noexcept { return samples_.size(); }
   /// The p-th percentile (p in [0, 100]) by linear interpolation; NaN when empty.
   double percentile(double p) const;
   double max() const;
@@ -284,6 +290,7 @@ class SampleStats {
 
  private:
   std::vector<double> samples_;
+  std::size_t n_ = 0;
 };
 
 /// Minimal `--key value` / `--flag` command-line reader for the psvf binaries.
