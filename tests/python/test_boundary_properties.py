@@ -39,9 +39,11 @@ def _unit_quat(draw):
     return q if np.linalg.norm(q) > 0.1 else np.array([0.0, 0.0, 0.0, 1.0])
 
 
-def _row(draw, i):
-    return {"subject": draw(st.integers(1, 3)), "trial": i + 1, "c_tau": draw(st.sampled_from([1.0, 0.8, 0.5, 0.3])),
-            "trans_dev": draw(st.floats(0, 0.2)), "rot_dev": draw(st.floats(0, 1.0)), "success": draw(st.integers(0, 1))}
+def _rows(draw):
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    return [{"subject": int(rng.integers(1, 4)), "trial": i + 1, "c_tau": float(rng.choice([1.0, 0.8, 0.5, 0.3])),
+             "trans_dev": float(rng.uniform(0, 0.2)), "rot_dev": float(rng.uniform(0, 1.0)),
+             "success": int(rng.integers(0, 2))} for i in range(draw(st.integers(0, 24)))]
 
 
 ROLES: dict[str, Callable] = {
@@ -67,7 +69,7 @@ ROLES: dict[str, Callable] = {
     "pose": lambda d: robots.pose_from_pq(_floats(d, (3,), -0.5, 0.5), _unit_quat(d)),
     "path": lambda d: np.cumsum(_floats(d, (d(st.integers(2, 6)), 3), 0.0, 1.0) + 0.01, axis=0),
     "positions": lambda d: _floats(d, (d(st.integers(1, 20)), 3)),
-    "rows": lambda d: [_row(d, i) for i in range(d(st.integers(0, 24)))],
+    "rows": _rows,
     "st": lambda d: dict(stats.DEFAULT_STATS),
     "metric": lambda d: d(st.sampled_from(stats.METRICS)),
 }
@@ -160,7 +162,7 @@ CALLS = [
     Call("robots.JointPid", lambda kp, dt: robots.JointPid(WAM, kp=kp, dt=dt).update(np.zeros(7), np.zeros(7), np.zeros(7)),
          [("kp", "q7"), ("dt", "positive")]),
     Call("robots.ArmSim.step", lambda q, tau: _arm_step(q, tau), [("q", "q7"), ("tau", "q7")]),
-    Call("robots.ArmSim", lambda dt, g: robots.ArmSim(WAM, dt / 100, gravity=g).q, [("dt", "positive"), ("gravity", "p3")]),
+    Call("robots.ArmSim", lambda dt, g: robots.ArmSim(WAM, dt, gravity=g).q, [("dt", "positive"), ("gravity", "p3")]),
     Call("robots.CartesianVelocityController.update",
          lambda tw, q, qd: robots.CartesianVelocityController(WAM).update(tw, q, qd),
          [("twist", "twist"), ("q", "q7"), ("qd", "q7")]),
