@@ -3,13 +3,17 @@
 One check (:meth:`GraspChecker.check`):
 
 1. The hand (a mocap body) is put at the palm pose with the fingers open (proximal and distal
-   angles 0, spread as configured); the object rests at its frame with gravity off. A hand/object
+   angles 0, spread as configured); the object is held at its frame by a weld (as a support would
+   hold it), gravity off. A hand/object
    penetration deeper than ``check.collision_depth`` now is the outcome ``collision``.
 2. Close: every proximal joint is driven by ``hand.proximal_torque`` and its distal joint follows at
    ``hand.coupling_ratio`` (the TorqueSwitch, an equality) until a contact stops that finger's
    proximal link; the equality is then released and the distal joint closes on under
    ``hand.distal_torque``. Closing ends when every finger joint is slower than ``check.stall_speed``
-   for ``check.stall_time`` (stall) or at ``check.close_time_max``. The torques stay on.
+   for ``check.stall_time`` (stall) or at ``check.close_time_max``. From then on the torques stay on
+   and no finger joint opens (the BH8's worm drives are not backdrivable: each joint's lower limit
+   follows its angle, a ratchet); the weld is released and the object comes to rest in the hand
+   for ``check.seat_time`` (no gravity).
 3. Gravity for ``check.settle_time``, then gravity plus a 1 g shake of the hand along +x, −x, +y,
    −y, +z, −z of the object (world) frame, ``check.shake_time`` each: in the hand's accelerating
    frame the shake is an extra uniform field −a, applied to every body as MuJoCo gravity.
@@ -117,6 +121,11 @@ class GraspChecker:
         self._dist_act = [name(A, f"{f}_distal") for f in FINGERS]
         self._spread_act = name(A, "spread")
         self._coupling = [name(E, f"{f}_coupling") for f in FINGERS]
+        self._hold = name(E, "object_hold")
+        self._finger_acts = np.array(self._prox_act + self._dist_act)
+        self._act_qpos = np.array([m.jnt_qposadr[m.actuator_trnid[a, 0]] for a in self._finger_acts])
+        self._act_joints = np.array([m.actuator_trnid[a, 0] for a in self._finger_acts])
+        self._range0 = m.jnt_range.copy()
         self._prox_geom = [name(G, f"{f}_proximal") for f in FINGERS]
         body = name(mj.mjtObj.mjOBJ_BODY, "object")
         self._object_geoms = np.flatnonzero(m.geom_bodyid == body)
@@ -137,14 +146,12 @@ class GraspChecker:
         mask = is_obj[:, 0] != is_obj[:, 1]
         return geom[mask], dist[mask]
 
-    def check(self, position, quat) -> CheckResult:
-        """Runs the check (module docstring) at a palm pose: position (3,) m and quaternion (4,)
-        x, y, z, w of the palm frame in the object frame."""
-        p, q = _pose_arrays(position, quat)
-        mj, m, d = self._mj, self.model, self.data
-        hand, chk = self.cfg.hand, self.cfg.check
+    def _place(self, p: np.ndarray, q: np.ndarray) -> float:
+        """Step 1: hand at the pose, fingers open, object at rest; returns the deepest penetration (m)."""
+        mj, m, d, hand = self._mj, self.model, self.data, self.cfg.hand
         mj.mj_resetData(m, d)
         m.opt.gravity[:] = 0.0
+        m.jnt_range[:] = self._range0
         d.mocap_pos[0] = p
         d.mocap_quat[0] = (q[3], q[0], q[1], q[2])
         for a in self._spread_qpos:
@@ -153,60 +160,127 @@ class GraspChecker:
         d.eq_active[:] = 1
         mj.mj_forward(m, d)
         _, dist = self._object_contacts()
-        pen = float(max(0.0, -dist.min())) if len(dist) else 0.0
-        if pen > chk.collision_depth:
-            return CheckResult("collision", "", 0.0, 0, 0.0, 0.0, pen)
-        # close under torque control
+        return float(max(0.0, -dist.min())) if len(dist) else 0.0
+
+    def _close(self) -> float:
+        """Step 2: torque-controlled closing with the TorqueSwitch until stall; returns the time (s)."""
+        mj, m, d, hand, chk = self._mj, self.model, self.data, self.cfg.hand, self.cfg.check
         d.ctrl[self._prox_act] = hand.proximal_torque
         released = [False, False, False]
         dt = m.opt.timestep
         n_close = int(round(chk.close_time_max / dt))
         n_stall = max(1, int(round(chk.stall_time / dt)))
-        still = 0
-        step = 0
+        still = step = 0
         while step < n_close:
             mj.mj_step(m, d)
             step += 1
-            geoms, _ = self._object_contacts()
-            if len(geoms):
-                touched = set(geoms.ravel().tolist())
-                for i in range(3):
-                    if not released[i] and self._prox_geom[i] in touched:
-                        released[i] = True
-                        d.eq_active[self._coupling[i]] = 0
-                        d.ctrl[self._dist_act[i]] = hand.distal_torque
+            if not all(released):
+                geoms, _ = self._object_contacts()
+                if len(geoms):
+                    touched = set(geoms.ravel().tolist())
+                    for i in range(3):
+                        if not released[i] and self._prox_geom[i] in touched:
+                            released[i] = True
+                            d.eq_active[self._coupling[i]] = 0
+                            d.ctrl[self._dist_act[i]] = hand.distal_torque
             if np.all(np.abs(d.qvel[self._finger_dofs]) < chk.stall_speed):
                 still += 1
                 if still >= n_stall and step > n_stall:
                     break
             else:
                 still = 0
-        close_time = step * dt
+        return step * dt
+
+    def _ratchet(self) -> None:
+        """The worm drives are not backdrivable: no finger joint opens past where it is now (its lower
+        limit follows it); the closing torques stay on."""
+        m, d = self.model, self.data
+        q = d.qpos[self._act_qpos]
+        lo = m.jnt_range[self._act_joints, 0]
+        m.jnt_range[self._act_joints, 0] = np.maximum(lo, q)
+
+    def _grasp(self) -> float:
+        """Close until stall, lock the fingers, let go of the object and let it come to rest in the
+        hand for ``check.seat_time`` (no gravity); returns the closing time (s)."""
+        mj, m, d = self._mj, self.model, self.data
+        close_time = self._close()
+        d.eq_active[self._hold] = 0
+        self._run(self.cfg.check.seat_time)
+        return close_time
+
+    def _run(self, duration: float, ref=None):
+        """Steps for ``duration`` s with the fingers ratcheting; with ``ref`` (position, quaternion
+        wxyz), returns (shift m, angle rad, broke) as soon as the object leaves the hold tolerance,
+        else the largest shift and angle."""
+        mj, m, d, chk = self._mj, self.model, self.data, self.cfg.check
+        n = int(round(duration / m.opt.timestep))
+        k = chk.check_every
+        a = self._obj_qpos
+        tol_p, tol_a = chk.hold_position, math.radians(chk.hold_angle_deg)
+        max_shift = max_angle = 0.0
+        done = 0
+        while done < n:
+            self._ratchet()
+            chunk = min(k, n - done)
+            mj.mj_step(m, d, nstep=chunk)
+            done += chunk
+            if ref is not None:
+                shift = float(np.linalg.norm(d.qpos[a:a + 3] - ref[0]))
+                angle = 2.0 * math.acos(min(1.0, abs(float(np.dot(d.qpos[a + 3:a + 7], ref[1])))))
+                max_shift, max_angle = max(max_shift, shift), max(max_angle, angle)
+                if shift > tol_p or angle > tol_a or not np.isfinite(shift):
+                    return max_shift, max_angle, True
+        return max_shift, max_angle, False
+
+    def close(self, position, quat) -> tuple[float, float]:
+        """Steps 1 and 2 only (for figures): returns (penetration m, close time s); the model's state
+        is then the locked hand on the object, before gravity (see :meth:`finger_segments`)."""
+        p, q = _pose_arrays(position, quat)
+        pen = self._place(p, q)
+        return pen, (0.0 if pen > self.cfg.check.collision_depth else self._grasp())
+
+    def finger_segments(self) -> np.ndarray:
+        """(3, 4, 3) m: per finger the knuckle, proximal, distal joint origins and the fingertip, in
+        the object frame, at the model's current state."""
+        mj, m, d = self._mj, self.model, self.data
+        out = np.zeros((3, 4, 3))
+        for i, f in enumerate(FINGERS):
+            for k, b in enumerate(("knuckle", "proximal", "distal")):
+                out[i, k] = d.xpos[mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, f"{f}_{b}")]
+            out[i, 3] = d.site_xpos[mj.mj_name2id(m, mj.mjtObj.mjOBJ_SITE, f"{f}_tip")]
+        return out
+
+    def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The object's position (3,) m and quaternion (4,) x, y, z, w at the current state."""
+        a = self._obj_qpos
+        w, x, y, z = self.data.qpos[a + 3:a + 7]
+        return self.data.qpos[a:a + 3].copy(), np.array([x, y, z, w])
+
+    def check(self, position, quat) -> CheckResult:
+        """Runs the check (module docstring) at a palm pose: position (3,) m and quaternion (4,)
+        x, y, z, w of the palm frame in the object frame."""
+        p, q = _pose_arrays(position, quat)
+        mj, m, d = self._mj, self.model, self.data
+        chk = self.cfg.check
+        pen = self._place(p, q)
+        if pen > chk.collision_depth:
+            return CheckResult("collision", "", 0.0, 0, 0.0, 0.0, pen)
+        close_time = self._grasp()
+        dt = m.opt.timestep
         geoms, _ = self._object_contacts()
         contacts = len(set(geoms.ravel().tolist()) & set(self._finger_link_geoms.tolist()))
-        ref_p = d.qpos[self._obj_qpos:self._obj_qpos + 3].copy()
-        ref_q = d.qpos[self._obj_qpos + 3:self._obj_qpos + 7].copy()
-        tol_p, tol_a = chk.hold_position, math.radians(chk.hold_angle_deg)
+        a = self._obj_qpos
+        ref = (d.qpos[a:a + 3].copy(), d.qpos[a + 3:a + 7].copy())
         g = np.asarray(chk.gravity, float)
         phases = [("gravity", g, chk.settle_time)] + [
             (name, g - chk.shake_accel * np.asarray(_DIR[name], float), chk.shake_time) for name in SHAKE_DIRECTIONS]
         max_shift = max_angle = 0.0
-        k = chk.check_every
         for phase, field, duration in phases:
             m.opt.gravity[:] = field
-            n = int(round(duration / dt))
-            done = 0
-            while done < n:
-                chunk = min(k, n - done)
-                mj.mj_step(m, d, nstep=chunk)
-                done += chunk
-                op = d.qpos[self._obj_qpos:self._obj_qpos + 3]
-                oq = d.qpos[self._obj_qpos + 3:self._obj_qpos + 7]
-                shift = float(np.linalg.norm(op - ref_p))
-                angle = 2.0 * math.acos(min(1.0, abs(float(np.dot(oq, ref_q)))))
-                max_shift, max_angle = max(max_shift, shift), max(max_angle, angle)
-                if shift > tol_p or angle > tol_a or not np.isfinite(shift):
-                    return CheckResult("drop", phase, close_time, contacts, max_shift, math.degrees(max_angle), pen)
+            shift, angle, broke = self._run(duration, ref)
+            max_shift, max_angle = max(max_shift, shift), max(max_angle, angle)
+            if broke:
+                return CheckResult("drop", phase, close_time, contacts, max_shift, math.degrees(max_angle), pen)
         return CheckResult("held", "", close_time, contacts, max_shift, math.degrees(max_angle), pen)
 
 

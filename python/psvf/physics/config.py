@@ -42,8 +42,8 @@ class HandParams:
     proximal_torque: float = 1.8
     distal_torque: float = 0.6
     spread: float = 0.0
-    joint_damping: float = 0.02
-    armature: float = 1e-4
+    joint_damping: float = 0.6
+    armature: float = 1e-3
     friction: float = 0.5
     torsional_friction: float = 0.005
 
@@ -80,9 +80,10 @@ class CheckParams:
     """The grasp test: close until stall, gravity, shake, hold tolerances."""
 
     timestep: float = 0.002
-    close_time_max: float = 1.0
-    stall_speed: float = 0.05
+    close_time_max: float = 1.5
+    stall_speed: float = 0.2
     stall_time: float = 0.05
+    seat_time: float = 0.3
     settle_time: float = 0.2
     shake_accel: float = 9.81
     shake_time: float = 0.5
@@ -139,7 +140,7 @@ def _section(cls, table: dict, name: str, path) -> object:
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
                 raise ValueError(f"{path}: [{name}] {f.name}: expected a finite number, got {v!r}")
             v = float(v)
-            if v < 0 or (v == 0 and f.name not in ("spread",)):
+            if v < 0 or (v == 0 and f.name not in ("spread", "seat_time")):
                 raise ValueError(f"{path}: [{name}] {f.name}: must be positive, got {v!r}")
         out[f.name] = v
     return cls(**out)
