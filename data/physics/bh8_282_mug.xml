@@ -13,48 +13,48 @@
       <inertial pos="0 0 -0.04" mass="0.78" diaginertia="0.000810875 0.000810875 0.00078975"/>
       <geom name="palm" type="cylinder" pos="0 0 -0.04" size="0.045 0.04" contype="2" conaffinity="1" class="finger"/>
       <site name="palm" pos="0 0 0" size="0.003"/>
-      <body name="f1_knuckle" pos="0 0.025 0.004" euler="0 0 3.14159">
-        <inertial pos="0.025 0 0" mass="0.04" diaginertia="2e-06 9.33333e-06 9.33333e-06"/>
-        <joint name="f1_spread" type="hinge" axis="0 0 -1" range="0 3.14159" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+      <body name="f1_knuckle" pos="0 0.025 0.004" euler="0 0 3.14159265359">
+        <inertial pos="0.025 0 0" mass="0.04" diaginertia="2e-06 9.33333333333e-06 9.33333333333e-06"/>
+        <joint name="f1_spread" type="hinge" axis="0 0 -1" range="0 3.14159265359" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
         <geom name="f1_knuckle" type="capsule" fromto="0.012 0 0 0.05 0 0" size="0.006" contype="2" conaffinity="1" class="finger"/>
         <body name="f1_proximal" pos="0.05 0 0">
-          <inertial pos="0.035 0 0" mass="0.065" diaginertia="3.25e-06 2.81667e-05 2.81667e-05"/>
-          <joint name="f1_proximal" type="hinge" axis="0 -1 0" range="0 2.44346" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+          <inertial pos="0.035 0 0" mass="0.065" diaginertia="3.25e-06 2.81666666667e-05 2.81666666667e-05"/>
+          <joint name="f1_proximal" type="hinge" axis="0 -1 0" range="0 2.44346095279" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
           <geom name="f1_proximal" type="capsule" fromto="0 0 0 0.07 0 0" size="0.01" contype="2" conaffinity="1" class="finger"/>
-          <body name="f1_distal" pos="0.07 0 0" euler="0 -0.733038 0">
-            <inertial pos="0.025 0 0" mass="0.035" diaginertia="1.26438e-06 7.92385e-06 7.92385e-06"/>
-            <joint name="f1_distal" type="hinge" axis="0 -1 0" range="0 0.837758" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+          <body name="f1_distal" pos="0.07 0 0" euler="0 -0.733038285838 0">
+            <inertial pos="0.025 0 0" mass="0.035" diaginertia="1.264375e-06 7.92385416667e-06 7.92385416667e-06"/>
+            <joint name="f1_distal" type="hinge" axis="0 -1 0" range="0 0.837758040957" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
             <geom name="f1_distal" type="capsule" fromto="0 0 0 0.05 0 0" size="0.0085" contype="2" conaffinity="1" class="finger"/>
             <site name="f1_tip" pos="0.05 0 0" size="0.002"/>
           </body>
         </body>
       </body>
-      <body name="f2_knuckle" pos="0 -0.025 0.004" euler="0 0 3.14159">
-        <inertial pos="0.025 0 0" mass="0.04" diaginertia="2e-06 9.33333e-06 9.33333e-06"/>
-        <joint name="f2_spread" type="hinge" axis="0 0 1" range="0 3.14159" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+      <body name="f2_knuckle" pos="0 -0.025 0.004" euler="0 0 3.14159265359">
+        <inertial pos="0.025 0 0" mass="0.04" diaginertia="2e-06 9.33333333333e-06 9.33333333333e-06"/>
+        <joint name="f2_spread" type="hinge" axis="0 0 1" range="0 3.14159265359" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
         <geom name="f2_knuckle" type="capsule" fromto="0.012 0 0 0.05 0 0" size="0.006" contype="2" conaffinity="1" class="finger"/>
         <body name="f2_proximal" pos="0.05 0 0">
-          <inertial pos="0.035 0 0" mass="0.065" diaginertia="3.25e-06 2.81667e-05 2.81667e-05"/>
-          <joint name="f2_proximal" type="hinge" axis="0 -1 0" range="0 2.44346" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+          <inertial pos="0.035 0 0" mass="0.065" diaginertia="3.25e-06 2.81666666667e-05 2.81666666667e-05"/>
+          <joint name="f2_proximal" type="hinge" axis="0 -1 0" range="0 2.44346095279" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
           <geom name="f2_proximal" type="capsule" fromto="0 0 0 0.07 0 0" size="0.01" contype="2" conaffinity="1" class="finger"/>
-          <body name="f2_distal" pos="0.07 0 0" euler="0 -0.733038 0">
-            <inertial pos="0.025 0 0" mass="0.035" diaginertia="1.26438e-06 7.92385e-06 7.92385e-06"/>
-            <joint name="f2_distal" type="hinge" axis="0 -1 0" range="0 0.837758" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+          <body name="f2_distal" pos="0.07 0 0" euler="0 -0.733038285838 0">
+            <inertial pos="0.025 0 0" mass="0.035" diaginertia="1.264375e-06 7.92385416667e-06 7.92385416667e-06"/>
+            <joint name="f2_distal" type="hinge" axis="0 -1 0" range="0 0.837758040957" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
             <geom name="f2_distal" type="capsule" fromto="0 0 0 0.05 0 0" size="0.0085" contype="2" conaffinity="1" class="finger"/>
             <site name="f2_tip" pos="0.05 0 0" size="0.002"/>
           </body>
         </body>
       </body>
       <body name="f3_knuckle" pos="0 0 0.004" euler="0 0 0">
-        <inertial pos="0.025 0 0" mass="0.04" diaginertia="2e-06 9.33333e-06 9.33333e-06"/>
+        <inertial pos="0.025 0 0" mass="0.04" diaginertia="2e-06 9.33333333333e-06 9.33333333333e-06"/>
         <geom name="f3_knuckle" type="capsule" fromto="0.012 0 0 0.05 0 0" size="0.006" contype="2" conaffinity="1" class="finger"/>
         <body name="f3_proximal" pos="0.05 0 0">
-          <inertial pos="0.035 0 0" mass="0.065" diaginertia="3.25e-06 2.81667e-05 2.81667e-05"/>
-          <joint name="f3_proximal" type="hinge" axis="0 -1 0" range="0 2.44346" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+          <inertial pos="0.035 0 0" mass="0.065" diaginertia="3.25e-06 2.81666666667e-05 2.81666666667e-05"/>
+          <joint name="f3_proximal" type="hinge" axis="0 -1 0" range="0 2.44346095279" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
           <geom name="f3_proximal" type="capsule" fromto="0 0 0 0.07 0 0" size="0.01" contype="2" conaffinity="1" class="finger"/>
-          <body name="f3_distal" pos="0.07 0 0" euler="0 -0.733038 0">
-            <inertial pos="0.025 0 0" mass="0.035" diaginertia="1.26438e-06 7.92385e-06 7.92385e-06"/>
-            <joint name="f3_distal" type="hinge" axis="0 -1 0" range="0 0.837758" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
+          <body name="f3_distal" pos="0.07 0 0" euler="0 -0.733038285838 0">
+            <inertial pos="0.025 0 0" mass="0.035" diaginertia="1.264375e-06 7.92385416667e-06 7.92385416667e-06"/>
+            <joint name="f3_distal" type="hinge" axis="0 -1 0" range="0 0.837758040957" damping="0.6" armature="0.001" limited="true" solreflimit="0.004 1"/>
             <geom name="f3_distal" type="capsule" fromto="0 0 0 0.05 0 0" size="0.0085" contype="2" conaffinity="1" class="finger"/>
             <site name="f3_tip" pos="0.05 0 0" size="0.002"/>
           </body>
@@ -63,23 +63,23 @@
     </body>
     <body name="object" pos="0 0 0">
       <freejoint name="object"/>
-      <inertial pos="0 0 0.05" mass="0.35" diaginertia="0.000431667 0.000431667 0.00028"/>
+      <inertial pos="0 0 0.05" mass="0.35" diaginertia="0.000431666666667 0.000431666666667 0.00028"/>
       <geom name="body" type="cylinder" pos="0 0 0.05" size="0.04 0.05" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_0" type="capsule" fromto="0.04 0 0.03 0.0527549 0 0.025101" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_1" type="capsule" fromto="0.0527549 0 0.025101 0.0661803 0 0.0276393" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_2" type="capsule" fromto="0.0661803 0 0.0276393 0.0762663 0 0.0368567" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_3" type="capsule" fromto="0.0762663 0 0.0368567 0.08 0 0.05" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_4" type="capsule" fromto="0.08 0 0.05 0.0762663 0 0.0631433" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_5" type="capsule" fromto="0.0762663 0 0.0631433 0.0661803 0 0.0723607" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_6" type="capsule" fromto="0.0661803 0 0.0723607 0.0527549 0 0.074899" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
-      <geom name="handle_7" type="capsule" fromto="0.0527549 0 0.074899 0.04 0 0.07" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_0" type="capsule" fromto="0.04 0 0.03 0.0527548601171 0 0.0251010171512" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_1" type="capsule" fromto="0.0527548601171 0 0.0251010171512 0.0661803398875 0 0.027639320225" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_2" type="capsule" fromto="0.0661803398875 0 0.027639320225 0.0762662702088 0 0.036856722197" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_3" type="capsule" fromto="0.0762662702088 0 0.036856722197 0.08 0 0.05" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_4" type="capsule" fromto="0.08 0 0.05 0.0762662702088 0 0.063143277803" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_5" type="capsule" fromto="0.0762662702088 0 0.063143277803 0.0661803398875 0 0.072360679775" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_6" type="capsule" fromto="0.0661803398875 0 0.072360679775 0.0527548601171 0 0.0748989828488" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
+      <geom name="handle_7" type="capsule" fromto="0.0527548601171 0 0.0748989828488 0.04 0 0.07" size="0.007" contype="1" conaffinity="2" class="object" mass="0"/>
     </body>
   </worldbody>
   <equality>
     <joint name="spread_coupling" joint1="f2_spread" joint2="f1_spread" polycoef="0 1 0 0 0"/>
-    <joint name="f1_coupling" joint1="f1_distal" joint2="f1_proximal" polycoef="0 0.333333 0 0 0"/>
-    <joint name="f2_coupling" joint1="f2_distal" joint2="f2_proximal" polycoef="0 0.333333 0 0 0"/>
-    <joint name="f3_coupling" joint1="f3_distal" joint2="f3_proximal" polycoef="0 0.333333 0 0 0"/>
+    <joint name="f1_coupling" joint1="f1_distal" joint2="f1_proximal" polycoef="0 0.3333333333 0 0 0"/>
+    <joint name="f2_coupling" joint1="f2_distal" joint2="f2_proximal" polycoef="0 0.3333333333 0 0 0"/>
+    <joint name="f3_coupling" joint1="f3_distal" joint2="f3_proximal" polycoef="0 0.3333333333 0 0 0"/>
     <weld name="object_hold" body1="object"/>
   </equality>
   <actuator>
@@ -89,6 +89,6 @@
     <motor name="f2_distal" joint="f2_distal" ctrlrange="0 0.6"/>
     <motor name="f3_proximal" joint="f3_proximal" ctrlrange="0 1.8"/>
     <motor name="f3_distal" joint="f3_distal" ctrlrange="0 0.6"/>
-    <position name="spread" joint="f1_spread" kp="20" ctrlrange="0 3.14159"/>
+    <position name="spread" joint="f1_spread" kp="20" ctrlrange="0 3.14159265359"/>
   </actuator>
 </mujoco>

@@ -42,7 +42,7 @@ _OBJECT = 'contype="1" conaffinity="2"'
 
 
 def _n(x: float) -> str:
-    return f"{x:.6g}"
+    return f"{x:.12g}"
 
 
 def _v(*xs: float) -> str:
