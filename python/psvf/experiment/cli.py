@@ -25,6 +25,9 @@ def register(subparsers) -> None:
     r.add_argument("--plant", choices=["wam", "kinematic"], default=None,
                    help="inproc plant (default: the simulated WAM when built, else the kinematic palm)")
     r.add_argument("--workers", type=int, default=None, help="processes (default: CPUs)")
+    r.add_argument("--grasp-check", choices=["none", "physics"], default=None,
+                   help="physics: close the Barrett Hand in MuJoCo at each trial's end pose and record held "
+                        "(default: config [grasp_check] method, none)")
     r.add_argument("--report", action="store_true", help="write the report when the session completes")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
@@ -57,6 +60,8 @@ def _config(args):
         over["session.mode"] = args.mode
     if args.seed is not None:
         over["session.seed"] = args.seed
+    if getattr(args, "grasp_check", None) is not None:
+        over["grasp_check.method"] = args.grasp_check
     return load_config(args.config, over)
 
 

@@ -71,6 +71,8 @@ def validate(cfg: Mapping[str, Any]) -> None:
     _check(int(s["subjects"]) >= 1, f"session.subjects must be >= 1, got {s['subjects']}")
     _check(int(s["trials_per_subject"]) >= 1, f"session.trials_per_subject must be >= 1, got {s['trials_per_subject']}")
     _check(s["mode"] in ("gamepad", "bmi"), f"session.mode must be 'gamepad' or 'bmi', got {s['mode']!r}")
+    gc = cfg.get("grasp_check", {}).get("method", "none")
+    _check(gc in ("none", "physics"), f"grasp_check.method must be 'none' or 'physics', got {gc!r}")
     _check(t["input_period"] > 0, f"timing.input_period must be > 0, got {t['input_period']}")
     ticks = t["input_period"] * t["control_rate"]
     _check(abs(ticks - round(ticks)) < 1e-9 and round(ticks) >= 1,

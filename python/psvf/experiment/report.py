@@ -210,6 +210,14 @@ def write_report(out: str | Path, plant: str | None = None, impl: str = "auto") 
                  f"{_fmt_lv(summ['trans_dev']['mean'][lv], 100, 'cm')} | "
                  f"{_fmt_lv(summ['rot_dev']['mean'][lv], 180 / np.pi, 'deg')} |")
     L.append("")
+    from psvf.experiment import grasp_check
+    held = grasp_check.held_rows(session, rows)
+    if held is not None:
+        L.append("## Success by reaching and by holding (physics grasp check)\n")
+        L.append("Reached: the palm entered the target region. Held: the Barrett Hand, closed in MuJoCo at "
+                 "the pose where the trial ended, held the cylinder through gravity and a 1 g shake "
+                 "(psvf.physics; docs/grasp.md).\n")
+        L.append(grasp_check.reach_and_hold_table(held, st))
     # Means over subjects compare levels only when every level holds the same subjects (an
     # interrupted session, or a subject without unassisted trials, breaks that).
     full = [s for s in summ["subjects"] if all(lv in summ["table"][s] for lv in levels)]

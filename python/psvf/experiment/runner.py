@@ -19,7 +19,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from psvf import scoring
-from psvf.experiment import protocol
+from psvf.experiment import grasp_check, protocol
 from psvf.experiment.session import Session
 from psvf.sim import SUCCESS, make_pipeline
 from psvf.subjects import DecoderNoise, Operator, SubjectParams, make_subjects
@@ -186,6 +186,8 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
         samples["denso_joint_position"] = denso_q if denso_q is not None else pipeline.denso_joint_positions
         if hasattr(pipeline, "cylinder_pose"):
             samples["cylinder_pose_measured"] = pipeline.cylinder_pose
+        if grasp_check.method(cfg) == "physics":      # the hand closes where the palm stopped
+            samples.update(grasp_check.check_trial_end(samples, spec.combination))
         row = trial_row(spec, samples, cfg["session"]["mode"])
         session.commit_trial(rows, row, samples)
         rows.append(row)

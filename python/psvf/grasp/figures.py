@@ -162,7 +162,9 @@ def figure_steps(path, summary: list[dict], max_steps: int = 10000) -> None:
     axes[1].plot(pc, [PAPER_TABLE_I[c] / PAPER_TABLE_I[0.0] for c in pc], "ks--", label="paper Table I")
     cs_all = np.linspace(0, 0.7, 50)
     axes[1].plot(cs_all, 1 / (1 - cs_all), color="0.6", linewidth=1, label="1/(1−c_τ)")
-    for m, mk in (("greedy", "o-"), ("cone", "^-")):
+    methods = list(dict.fromkeys(r["method"] for r in summary))
+    marks = ["o-", "^-", "s:", "v:", "D-.", "x-."]
+    for m, mk in zip(methods, marks * 2):
         s = [r for r in summary if r["method"] == m and np.isfinite(r["median"])]
         if not s:
             continue
