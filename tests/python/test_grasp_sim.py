@@ -117,10 +117,12 @@ def test_cli_writes_csv_table_and_figures(tmp_path):
     with open(out / "steps.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert {"method", "c_tau", "seed", "steps"} <= set(rows[0])
-    assert len(rows) == 2 * 11 * 2
+    assert len(rows) == 2 * 2 * 11 * 2     # the shipped set and its physics-verified subset, 2 methods
+    assert {r["method"] for r in rows} == {"greedy", "cone", "greedy [physics]", "cone [physics]"}
     assert all(r["steps"] == "" for r in rows if float(r["c_tau"]) == 1.0)
     assert all(r["steps"].isdigit() for r in rows if float(r["c_tau"]) == 0.0)
-    assert "paper steps" in (out / "table.md").read_text()
+    table = (out / "table.md").read_text()
+    assert "paper steps" in table and "greedy [physics] median" in table and "greedy median" in table
     for name in ("grasp_set", "grasp_first_step", "grasp_trajectories", "grasp_final_pose", "grasp_steps"):
         assert (out / f"{name}.png").stat().st_size > 10000
 
@@ -161,6 +163,7 @@ def test_sweep_refuses_non_finite_commands_instead_of_reporting_no_convergence()
 @pytest.mark.parametrize("extra, match", [
     (["--methods", "newton"], "--methods"),
     (["--methods", ","], "--methods"),
+    (["--sets", "antipodal,vision"], "--sets"),
     (["--grasps", "/nonexistent/poses.txt"], "--grasps: cannot read /nonexistent/poses.txt"),
     (["--config", "/nonexistent/mug.toml"], "--config: cannot read /nonexistent/mug.toml"),
 ])
