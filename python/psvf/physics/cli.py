@@ -172,6 +172,9 @@ def run_compare(args: argparse.Namespace) -> int:
     if not args.no_figures:
         figure_outcomes(out / "candidates.png", "mug", cfg, gcfg.mug, p, q, outcomes,
                         title=f"{len(p)} candidates by physics outcome")
+        from .figures import figure_cylinder_cases
+        figure_cylinder_cases(out / "cylinder_cases.png", GraspChecker("cylinder", cfg))
+        print(f"figure: {out / 'cylinder_cases.png'}")
         oc = np.asarray(outcomes)
         checker = GraspChecker("mug", cfg)
         for name, sel in (("antipodal-pass_physics-drop", antipodal & (oc == "drop")),

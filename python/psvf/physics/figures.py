@@ -55,7 +55,8 @@ def draw_closed_hand(ax, segments, palm_position, palm_quat, palm_radius: float,
         ax.plot(*f.T, color=c, linewidth=2.5, marker="o", markersize=2)
 
 
-def figure_closed_hands(path, checker, cases: list[tuple[str, np.ndarray, np.ndarray]], mug) -> None:
+def figure_closed_hands(path, checker, cases: list[tuple[str, np.ndarray, np.ndarray]], mug,
+                        view: tuple[float, float] = (20, -60)) -> None:
     """One panel per (title, palm position, palm quaternion): the hand closed on the object (after
     closing, before gravity), the object drawn at its pose then."""
     from scipy.spatial.transform import Rotation
@@ -77,8 +78,27 @@ def figure_closed_hands(path, checker, cases: list[tuple[str, np.ndarray, np.nda
         _draw_object(ax, checker.object, cfg, mug)
         draw_closed_hand(ax, seg, pp, pq, cfg.hand.palm_radius)
         _equal(ax, np.vstack([seg.reshape(-1, 3), pp[None], [[0, 0, 0]]]))
-        ax.view_init(elev=20, azim=-60)
+        ax.view_init(elev=view[0], azim=view[1])
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def cylinder_cases(standoff_axis: float, radius: float) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """The closed cases of the tests on the experiment's cylinder (palm on its −y side facing +y)."""
+    from ..grasp.mug import palm_quaternion
+    side = palm_quaternion([0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
+    rot = palm_quaternion([0.0, 1.0, 0.0], [0.0, 0.0, 1.0])
+    return [(f"side, palm {standoff_axis * 100:.0f} cm from the axis", np.array([0.0, -standoff_axis, 0.0]), side),
+            (f"side, {radius * 100 + 2:.1f} cm from the axis", np.array([0.0, -(radius + 0.02), 0.0]), side),
+            ("side, 5 cm farther out", np.array([0.0, -(standoff_axis + 0.05), 0.0]), side),
+            ("thumb along the axis, palm 5 cm above the middle", np.array([0.0, -standoff_axis, 0.05]), rot)]
+
+
+def figure_cylinder_cases(path, checker, standoff_axis: float = 0.10) -> None:
+    """The hand closed on the experiment's cylinder in the tests' closed cases, each titled with its outcome."""
+    cases = []
+    for title, p, q in cylinder_cases(standoff_axis, checker.cfg.cylinder.radius):
+        cases.append((f"{title}: {checker.check(p, q).outcome}", p, q))
+    figure_closed_hands(path, checker, cases, None, view=(25, -35))
