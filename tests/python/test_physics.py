@@ -272,3 +272,12 @@ def test_grasp_check_command_user_errors_exit_2(tmp_path, capsys):
     assert main(["grasp", "check", "--grasps", str(tmp_path / "none.txt"), "--out", str(tmp_path)]) == 2
     assert capsys.readouterr().err.startswith("psvf: error: --grasps:")
     assert main(["grasp", "check", "--workers", "0", "--out", str(tmp_path)]) == 2
+
+
+def test_confusion_matrix_counts_each_pair():
+    from psvf.physics.cli import confusion_markdown
+    antipodal = np.array([True, True, True, False, False])
+    text = confusion_markdown(antipodal, ["held", "drop", "held", "collision", "held"])
+    assert "| pass | 2 | 1 | 0 | 3 |" in text
+    assert "| fail | 1 | 0 | 1 | 2 |" in text
+    assert "| total | 3 | 1 | 1 | 5 |" in text
