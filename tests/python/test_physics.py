@@ -207,17 +207,21 @@ def test_the_objects_take_their_dimensions_from_the_grasp_and_experiment_configs
     assert m.body_mass[body] == pytest.approx(CFG.mug.mass)
 
 
-def test_config_errors_name_the_file_and_key(tmp_path):
+def test_config_errors_name_the_file_key_and_line(tmp_path):
     bad = tmp_path / "p.toml"
     bad.write_text("[hand]\nfrition = 0.5\n")
-    with pytest.raises(ValueError, match=r"p.toml: \[hand\] unknown keys \['frition'\]"):
+    with pytest.raises(ValueError, match=r"p.toml:2: hand.frition: unknown key \(did you mean 'friction'\?\)"):
         load_config(bad)
     bad.write_text("[check]\ntimestep = -1.0\n")
-    with pytest.raises(ValueError, match="timestep"):
+    with pytest.raises(ValueError, match=r"p.toml:2: check.timestep: must be > 0"):
         load_config(bad)
-    bad.write_text("[cylinder]\nradius = 0.1\n")
-    with pytest.raises(ValueError, match="experiment config"):
+    bad.write_text("[cylinder]\nradius = 0.1\n")          # the cylinder's size is the experiment's
+    with pytest.raises(ValueError, match=r"cylinder.radius: unknown key"):
         load_config(bad)
+    bad.write_text("[hand]\nproximal_mass = 1.0\n")
+    with pytest.raises(ValueError, match="finger masses exceed hand_mass"):
+        load_config(bad)
+    assert load_config("bh8_282") == CFG                   # by shipped name
 
 
 def test_models_and_config_are_found_in_an_installed_package(tmp_path):

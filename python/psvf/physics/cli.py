@@ -21,7 +21,7 @@ def _error(msg: str) -> int:
 
 
 def _common(p) -> None:
-    p.add_argument("--config", default=None, help="physics config TOML (default: configs/physics/bh8_282.toml)")
+    p.add_argument("--config", default=None, help="physics config: a shipped name (bh8_282) or a TOML path (default: bh8_282)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--no-figures", action="store_true", help="write only the tables")
 

@@ -6,12 +6,11 @@ sees one mug and one cylinder.
 """
 from __future__ import annotations
 
-import math
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-from .._resources import shipped_file
+from .. import _schema as sc
+from .._resources import resolve_config, shipped_file
 
 #: The shipped physics config.
 DEFAULT_CONFIG = "configs/physics/bh8_282.toml"
@@ -113,61 +112,45 @@ class PhysicsConfig:
 
 _SECTIONS = {"hand": HandParams, "mug": MugParams, "cylinder": CylinderParams, "check": CheckParams,
              "experiment": ExperimentParams}
+#: Keys that may be 0 (every other number must be positive).
+_MAY_BE_ZERO = {"spread", "seat_time"}
+#: Keys that may be any finite number.
+_ANY_SIGN = {"gravity", "palm_to_hand_rotvec_deg"}
+#: Keys that come from other configs (the cylinder's size: the experiment config).
+_FROM_ELSEWHERE = {"cylinder": {"radius", "height"}}
 
 
-def _section(cls, table: dict, name: str, path) -> object:
-    if not isinstance(table, dict):
-        raise ValueError(f"{path}: [{name}] must be a table")
-    known = {f.name for f in fields(cls)}
-    unknown = set(table) - known
-    if unknown:
-        raise ValueError(f"{path}: [{name}] unknown keys {sorted(unknown)} (known: {', '.join(sorted(known))})")
-    out = {}
-    for f in fields(cls):
-        if f.name not in table:
-            continue
-        v = table[f.name]
-        default = f.default
-        if isinstance(default, tuple):
-            if not isinstance(v, list) or len(v) != len(default) or not all(
-                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
-                raise ValueError(f"{path}: [{name}] {f.name}: expected a list of {len(default)} numbers, got {v!r}")
-            v = tuple(float(x) for x in v)
-        elif isinstance(default, int) and not isinstance(default, bool) and not isinstance(default, float):
-            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-                raise ValueError(f"{path}: [{name}] {f.name}: expected a positive integer, got {v!r}")
-        else:
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
-                raise ValueError(f"{path}: [{name}] {f.name}: expected a finite number, got {v!r}")
-            v = float(v)
-            if v < 0 or (v == 0 and f.name not in ("spread", "seat_time")):
-                raise ValueError(f"{path}: [{name}] {f.name}: must be positive, got {v!r}")
-        out[f.name] = v
-    return cls(**out)
+def _spec(name: str, default):
+    if isinstance(default, tuple):
+        return sc.List(sc.Float(), length=len(default))
+    if isinstance(default, int) and not isinstance(default, bool):
+        return sc.Int(min=1)
+    return sc.Float(min=0.0, min_open=name not in _MAY_BE_ZERO)
+
+
+#: The schema of the physics config, from the dataclasses' fields (unknown keys are errors).
+SCHEMA = sc.Table({
+    section: sc.Table({f.name: _spec(f.name, f.default) for f in fields(cls)
+                       if f.name not in _FROM_ELSEWHERE.get(section, ())})
+    for section, cls in _SECTIONS.items()})
 
 
 def load_config(path: str | Path | None = None, experiment_config: str | Path | None = None) -> PhysicsConfig:
-    """Reads a physics config (TOML; default the shipped ``configs/physics/bh8_282.toml``).
+    """Reads a physics config (a path or a shipped name; default the shipped ``bh8_282``).
 
     The cylinder's radius and height come from the experiment config (default the shipped one).
-    Raises ValueError naming the file and key for unknown keys or bad values.
+    Raises ValueError (psvf._schema.ConfigError) naming the file, key and line for unknown keys or
+    bad values.
     """
-    p = Path(path) if path is not None else shipped_file(DEFAULT_CONFIG)
-    with open(p, "rb") as fh:
-        data = tomllib.load(fh)
-    unknown = set(data) - set(_SECTIONS)
-    if unknown:
-        raise ValueError(f"{p}: unknown sections {sorted(unknown)} (known: {', '.join(_SECTIONS)})")
-    parts = {name: _section(cls, data.get(name, {}), name, p) for name, cls in _SECTIONS.items()
-             if name != "cylinder"}
-    cyl = data.get("cylinder", {})
-    if "radius" in cyl or "height" in cyl:
-        raise ValueError(f"{p}: [cylinder] radius/height come from the experiment config, not from here")
+    p = shipped_file(DEFAULT_CONFIG) if path is None else resolve_config("physics", path)
+    data = sc.load_toml(p, SCHEMA)
+    tup = lambda d: {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}  # noqa: E731
+    parts = {name: cls(**tup(data.get(name, {}))) for name, cls in _SECTIONS.items() if name != "cylinder"}
     from ..experiment.config import load_config as load_experiment
     ws = load_experiment(experiment_config)["workspace"]
-    cyl_params = _section(CylinderParams, dict(cyl, radius=ws["cylinder_radius"], height=ws["cylinder_height"]),
-                          "cylinder", p)
+    cyl = CylinderParams(**data.get("cylinder", {}), radius=float(ws["cylinder_radius"]),
+                         height=float(ws["cylinder_height"]))
     hand = parts["hand"]
     if hand.palm_mass <= 0:
-        raise ValueError(f"{p}: [hand] the finger masses exceed hand_mass {hand.hand_mass}")
-    return PhysicsConfig(cylinder=cyl_params, source=str(p), **parts)
+        raise sc.ConfigError(f"hand: the finger masses exceed hand_mass {hand.hand_mass}", str(p))
+    return PhysicsConfig(cylinder=cyl, source=str(p), **parts)
