@@ -3,7 +3,8 @@
     .venv/bin/python bench/physics_check.py [--poses 64] [--full]
 
 Checks a fixed sample of the shipped grasp set (every k-th pose) on 1 and on 2 workers and
-prints wall-clock and CPU rates (CPU: this process for 1 worker, the workers' for 2). ``--full``
+prints wall-clock and CPU rates (CPU: this process for 1 worker; for 2, the CPU time of each check
+in its worker, from a second pass over the same poses). ``--full``
 also times labelling the whole shipped set (509 poses) on 2 workers. The labels of the 1- and
 2-worker runs are compared (they must be equal).
 """
@@ -11,15 +12,32 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import time
 
 import numpy as np
 
 
-def _children_cpu() -> float:
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
+_CHECKER = None
+
+
+def _init() -> None:
+    global _CHECKER
+    from psvf.physics import GraspChecker
+    _CHECKER = GraspChecker("mug")
+
+
+def _timed(item):
+    """One check in a worker, with the CPU time it took there."""
+    c = time.process_time()
+    r = _CHECKER.check(*item)
+    return r, time.process_time() - c
+
+
+def _worker_cpu(p, q) -> float:
+    """CPU seconds the checks take on 2 worker processes (summed over the workers)."""
+    import multiprocessing as mp
+    with mp.get_context("forkserver").Pool(2, initializer=_init) as pool:
+        return sum(t for _, t in pool.imap(_timed, list(zip(p, q)), chunksize=4))
 
 
 def main() -> int:
@@ -37,9 +55,10 @@ def main() -> int:
     t, c = time.perf_counter(), time.process_time()
     one = label_poses(p, q, "mug", workers=1)
     wall1, cpu1 = time.perf_counter() - t, time.process_time() - c
-    t, c = time.perf_counter(), _children_cpu()
+    t = time.perf_counter()
     two = label_poses(p, q, "mug", workers=2)
-    wall2, cpu2 = time.perf_counter() - t, _children_cpu() - c
+    wall2 = time.perf_counter() - t
+    cpu2 = _worker_cpu(p, q)
     n = len(idx)
     outcomes = {k: sum(r.outcome == k for r in one) for k in ("held", "drop", "collision")}
     print(f"outcomes {outcomes}; 1 and 2 workers agree: {one == two}")
@@ -48,9 +67,10 @@ def main() -> int:
           f"(2 idle cores: {2 * n / cpu2:.1f} checks/s)")
     print(f"wall speed-up 2 vs 1 workers: {wall1 / wall2:.2f}")
     if args.full:
-        t, c = time.perf_counter(), _children_cpu()
+        t = time.perf_counter()
         label_poses(g.positions, g.quats, "mug", workers=2)
-        wall, cpu = time.perf_counter() - t, _children_cpu() - c
+        wall = time.perf_counter() - t
+        cpu = _worker_cpu(g.positions, g.quats)
         print(f"shipped set, {len(g)} poses, 2 workers: {wall:.1f} s wall ({len(g) / wall:.1f} checks/s), "
               f"{cpu:.1f} CPU-s ({len(g) / cpu:.1f} checks/CPU-s; {cpu / 2:.1f} s on 2 idle cores)")
     return 0
