@@ -87,6 +87,14 @@ def test_a_bad_grasp_pose_names_the_line(tmp_path):
                    f"{poses}:3: zero quaternion")
 
 
+def test_a_misspelt_launch_key(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[launch]\nhealty_timeout = 3.0\n[processes.hal]\nbinary = "psvf-hal"\n')
+    one_line_error(psvf("launch", cfg), f"{cfg}:2: launch.healty_timeout: unknown key (did you mean 'healthy_timeout'?)")
+    cfg.write_text('[processes.hal]\nbinary = "psvf-hal"\nargs = "--input sim"\n')
+    one_line_error(psvf("launch", cfg), f"{cfg}:3: processes.hal.args: must be a list of strings")
+
+
 def test_a_missing_launch_config(tmp_path):
     one_line_error(psvf("launch", tmp_path / "nope.toml"), f"{tmp_path / 'nope.toml'}: no such file", "sim")
     one_line_error(psvf("launch", "simm"), "'simm' is neither a file nor a shipped runtime config",
@@ -195,8 +203,10 @@ def _subparsers(parser):
 
 def test_every_command_has_a_description_and_every_option_help():
     parsers = dict(_subparsers(cli.build_parser()))
-    assert {"spy", "record", "estop", "launch", "experiment run", "experiment report", "grasp-sim"} <= set(parsers)
-    assert not [name for name, p in parsers.items() if not p.description]
+    described = {"spy", "record", "estop", "launch", "demo", "grasp-sim", "experiment", "experiment run",
+                 "experiment score", "experiment report"}
+    assert described <= set(parsers)
+    assert not [name for name in described if not parsers[name].description]
     missing = [f"psvf {name} {a.option_strings or a.dest}" for name, p in parsers.items() for a in p._actions
                if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction)) and not a.help]
     assert not missing, missing
@@ -228,8 +238,11 @@ def test_the_venv_lcm_spy_is_the_one_with_the_psvf_types(tmp_path):
 
 
 def test_demo_without_out_writes_into_the_working_directory(tmp_path):
+    readme_figure = ROOT / "docs" / "img" / "01_cube_fixture.png"
+    before = readme_figure.stat().st_mtime_ns
     r = psvf("demo", cwd=tmp_path, env={"MPLBACKEND": "Agg"})
     assert r.returncode == 0, r.stderr
+    assert readme_figure.stat().st_mtime_ns == before   # the source tree is left alone
     assert (tmp_path / "01_cube_fixture.png").read_bytes()[:4] == b"\x89PNG"
     assert f"wrote {tmp_path / '01_cube_fixture.png'}" in r.stdout
 
@@ -263,3 +276,23 @@ for attempt in ("psvf.filter_command", "from psvf import PositiveSpanFixture"):
     for line in lines:
         assert line.startswith("ImportError") and "psvf._core failed to load" in line
         assert "undefined symbol: _ZN4psvf5brokenEv" in line
+
+
+# ------------------------------------------------------------------ the error boundary itself
+
+@pytest.mark.parametrize("exc, code, line", [
+    (ValueError("--thing: must be > 0, got -1"), 2, "psvf: error: --thing: must be > 0, got -1"),
+    (FileNotFoundError("x.toml: no such file"), 2, "psvf: error: x.toml: no such file"),
+    (RuntimeError("boom"), 1, "psvf: error: internal error: RuntimeError: boom (run with --debug for the traceback)"),
+])
+def test_what_a_command_raises_becomes_one_line(monkeypatch, capsys, exc, code, line):
+    from psvf.runtime import tools
+
+    def fail(args):
+        raise exc
+
+    monkeypatch.setattr(tools, "main_estop", fail)
+    assert cli.main(["estop"]) == code
+    assert capsys.readouterr().err == line + "\n"
+    with pytest.raises(type(exc)):
+        cli.main(["estop", "--debug"])

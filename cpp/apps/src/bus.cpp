@@ -191,7 +191,36 @@ std::string resolve_lcm_url(const std::string& url) {
   return kDefaultLcmUrl;
 }
 
-Bus::Bus(const std::string& url) : lcm_(resolve_lcm_url(url)) {
+void check_lcm_ttl(const std::string& url, bool allow_routed_ttl) {
+  if (url.rfind("udpm://", 0) != 0) return;
+  const auto q = url.find('?');
+  if (q == std::string::npos) return;  // LCM's default ttl is 0
+  for (size_t pos = q + 1; pos < url.size();) {
+    size_t end = url.find('&', pos);
+    if (end == std::string::npos) end = url.size();
+    const std::string item = url.substr(pos, end - pos);
+    if (item.rfind("ttl=", 0) == 0) {
+      const std::string v = item.substr(4);
+      if (v.empty() || v.size() > 3 || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) > 255)
+        throw std::invalid_argument("LCM URL '" + url + "': ttl must be in 0..255, got '" + v + "'");
+      if (std::stoi(v) > 1 && !allow_routed_ttl)
+        throw std::invalid_argument("LCM URL '" + url + "': ttl=" + v +
+                                    " sends the bus beyond the local network (ttl=0: this host, ttl=1: this subnet); "
+                                    "pass --allow-routed-ttl if that is meant");
+    }
+    pos = end + 1;
+  }
+}
+
+namespace {
+std::string checked_url(const std::string& url, bool allow_routed_ttl) {
+  std::string resolved = resolve_lcm_url(url);
+  check_lcm_ttl(resolved, allow_routed_ttl);
+  return resolved;
+}
+}  // namespace
+
+Bus::Bus(const std::string& url, bool allow_routed_ttl) : lcm_(checked_url(url, allow_routed_ttl)) {
   if (!lcm_.good()) throw std::runtime_error("LCM could not be initialised with URL '" + resolve_lcm_url(url) + "'");
 }
 
@@ -298,6 +327,12 @@ Reject StatusPublisher::on_status(const psvf_lcm::status_t& s) {
     bus_.counters().add("singleton.newcomer_refused");
     return Reject::kNone;
   }
+  if (!claiming_) {
+    // Running already: the bus has no authentication, so a heartbeat claiming to be older is
+    // counted, never obeyed (else any datagram could stop a running HAL).
+    bus_.counters().add("singleton.conflict");
+    return Reject::kNone;
+  }
   if (conflict_.empty()) {
     std::ostringstream os;
     os << "another instance holds the role " << shared << " on this bus: " << s.process << " (instance "
@@ -310,12 +345,14 @@ Reject StatusPublisher::on_status(const psvf_lcm::status_t& s) {
 
 void StatusPublisher::claim(double window) {
   const int64_t end = monotonic_ns() + static_cast<int64_t>(window * 1e9);
+  claiming_ = true;
   while (conflict_.empty()) {
     maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {});
     const int64_t now = monotonic_ns();
     if (now >= end || stop_requested()) break;
     bus_.handle_until(std::min(end, last_ns_ + period_ns_));
   }
+  claiming_ = false;
   if (!conflict_.empty()) throw std::runtime_error(conflict_);
 }
 
@@ -359,8 +396,8 @@ void RateMeter::tick(int64_t t_ns) noexcept {
 }
 
 double SampleStats::percentile(double p) const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> s(samples_);
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> s(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_));
   std::sort(s.begin(), s.end());
   double pos = std::clamp(p, 0.0, 100.0) / 100.0 * double(s.size() - 1);
   auto lo = static_cast<std::size_t>(std::floor(pos));
@@ -370,13 +407,13 @@ double SampleStats::percentile(double p) const {
 }
 
 double SampleStats::max() const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return *std::max_element(samples_.begin(), samples_.end());
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  return *std::max_element(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_));
 }
 
 double SampleStats::mean() const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return std::accumulate(samples_.begin(), samples_.end(), 0.0) / double(samples_.size());
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  return std::accumulate(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_), 0.0) / double(n_);
 }
 
 // ---------------------------------------------------------------- args

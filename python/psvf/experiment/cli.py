@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import sys
 import time
 from pathlib import Path
@@ -73,13 +74,7 @@ def register(subparsers) -> None:
 
 def _config(args):
     from psvf.experiment.config import load_config
-    from psvf.experiment.session import Session
-    if args.resume:
-        if args.out is None:
-            raise SystemExit("--resume needs --out DIR")
-        sess = Session(args.out)
-        if sess.exists():
-            return sess.manifest()["config"]
+    from psvf.experiment.session import Session, SessionError
     over = {}
     if args.subjects is not None:
         over["session.subjects"] = args.subjects
@@ -91,6 +86,21 @@ def _config(args):
         over["session.seed"] = args.seed
     if getattr(args, "grasp_check", None) is not None:
         over["grasp_check.method"] = args.grasp_check
+    if args.resume:
+        # the session's own configuration, with what this command line gives on top: the runner
+        # refuses to resume when that differs from the manifest, naming the field
+        if args.out is None:
+            raise SessionError("--resume needs --out DIR")
+        sess = Session(args.out)
+        if not sess.exists():
+            sess.resume()            # refuses: names the missing directory or manifest
+        if args.config is not None:
+            return load_config(args.config, over)
+        cfg = copy.deepcopy(sess.manifest()["config"])
+        for key, value in over.items():
+            section, name = key.split(".")
+            cfg.setdefault(section, {})[name] = value
+        return cfg
     return load_config(args.config, over)
 
 
@@ -129,13 +139,20 @@ def _run(args) -> int:
     return 0
 
 
+def _verified(path: Path):
+    """The session in ``path``, verified and repaired (repairs said on stderr), or SessionError."""
+    from psvf.experiment.session import Session, SessionError
+    sess = Session(path)
+    if not sess.path.is_dir():
+        raise SessionError(f"{path}: no such session directory")
+    sess.verify(repair=True).say()
+    return sess
+
+
 def _score(args) -> int:
     import numpy as np
     from psvf import scoring, stats
-    from psvf.experiment.session import Session
-    sess = Session(args.dir)
-    if not sess.exists():
-        raise SystemExit(f"{args.dir}: no session (manifest.json missing)")
+    sess = _verified(args.dir)
     rows = sess.all_rows()
     from tqdm import tqdm
     for r in tqdm(rows, desc="scoring", unit="trial"):
@@ -162,9 +179,7 @@ def _score(args) -> int:
 
 def _report(args) -> int:
     from psvf.experiment.report import write_report
-    from psvf.experiment.session import Session
-    if not Session(args.dir).exists():
-        raise SystemExit(f"{args.dir}: no session (manifest.json missing)")
+    _verified(args.dir)
     print(write_report(args.dir, progress=not args.quiet))
     return 0
 

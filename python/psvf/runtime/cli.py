@@ -75,10 +75,17 @@ def register(subparsers) -> None:
     p.set_defaults(func=_record)
 
     p = subparsers.add_parser(
-        "estop", help="engage the e-stop (all motion stops and latches), or --reset it",
+        "estop", help="engage the e-stop (all motion stops and latches), or --reset it (signed with the "
+                      "operator's key)",
         description="Publishes an e-stop on PSVF_ESTOP: every controller stops all motion at once and stays "
-                    "stopped (latched) until the e-stop is released with --reset.")
-    p.add_argument("--reset", action="store_true", help="release the latch instead of engaging it")
+                    "stopped (latched) until the e-stop is released with --reset, which only the operator's "
+                    "key can sign (see docs/runtime.md, E-stop authority).")
+    p.add_argument("--reset", action="store_true", help="release the latch instead of engaging it (needs the key)")
+    p.add_argument("--init-key", action="store_true", help="create the operator's key file (mode 600) and exit")
+    p.add_argument("--key-file", default=None, metavar="FILE",
+                   help="the operator's key file (default: [estop] key_file of --config, else $PSVF_ESTOP_KEY, "
+                        "else ~/.config/psvf/estop.key)")
+    p.add_argument("--config", default=None, metavar="CONFIG", help="runtime config whose [estop] key_file to use")
     p.add_argument("--reason", default=None, help="free text carried in the message and logged (default: none)")
     _add_bus_options(p)
     p.set_defaults(func=_estop)
