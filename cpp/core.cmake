@@ -1,5 +1,5 @@
 # psvf::core — Eigen only, no I/O.
-add_library(psvf_core STATIC
+add_library(psvf_core
   src/core/status.cpp
   src/core/positive_span_fixture.cpp
   src/core/linear_fixture.cpp
@@ -17,4 +17,5 @@ if(PSVF_CHECK_MALLOC)
   target_compile_definitions(psvf_core PUBLIC PSVF_CHECK_MALLOC EIGEN_RUNTIME_NO_MALLOC)
 endif()
 install(TARGETS psvf_core EXPORT psvfTargets COMPONENT dev
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -1,5 +1,5 @@
 # psvf::sim — the in-process shared-control pipeline of the experiment (input → PSVF → plant).
-add_library(psvf_sim STATIC
+add_library(psvf_sim
   src/sim/palm_plant.cpp
   src/sim/plants.cpp
   src/sim/wam_palm.cpp
@@ -11,4 +11,6 @@ target_include_directories(psvf_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(psvf_sim PUBLIC psvf_core psvf_robot PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
-install(TARGETS psvf_sim EXPORT psvfTargets COMPONENT dev ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+install(TARGETS psvf_sim EXPORT psvfTargets COMPONENT dev
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

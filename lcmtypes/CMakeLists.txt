@@ -1,13 +1,14 @@
 # LCM message types (package psvf_lcm): generated at build time by one lcm-gen for
-#   C++    -> INTERFACE target psvf_lcm_cpp (headers in ${CMAKE_CURRENT_BINARY_DIR}/cpp)
-#   Python -> package psvf_lcm, installed next to psvf (component python)
-#   Java   -> psvf_lcm.jar (for lcm-spy), installed as psvf/share/psvf_lcm.jar (component python)
+#   C++    -> INTERFACE target psvf_lcm_cpp = psvf::lcm (headers in ${CMAKE_CURRENT_BINARY_DIR}/cpp,
+#             installed as include/psvf_lcm/)
+#   Python -> package psvf_lcm, installed next to psvf (wheel only, component python)
+#   Java   -> psvf_lcm.jar (for lcm-spy): share/psvf/java/psvf_lcm.jar; in the wheel psvf/share/
+# The .lcm sources are installed as share/psvf/lcmtypes/.
 find_program(LCM_GEN_EXECUTABLE lcm-gen PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT LCM_GEN_EXECUTABLE)
   find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
 endif()
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+# PkgConfig::LCM comes from cmake/psvfDependencies.cmake.
 
 file(GLOB PSVF_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
 list(SORT PSVF_LCM_FILES)
@@ -35,12 +36,19 @@ add_custom_target(psvf_lcm_gen ALL DEPENDS ${_cpp_out} ${_py_out})
 # C++: header-only types plus the LCM library.
 add_library(psvf_lcm_cpp INTERFACE)
 add_library(psvf::lcm ALIAS psvf_lcm_cpp)
+set_target_properties(psvf_lcm_cpp PROPERTIES EXPORT_NAME lcm)
 add_dependencies(psvf_lcm_cpp psvf_lcm_gen)
-target_include_directories(psvf_lcm_cpp INTERFACE ${_gen}/cpp)
+target_include_directories(psvf_lcm_cpp INTERFACE $<BUILD_INTERFACE:${_gen}/cpp>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(psvf_lcm_cpp INTERFACE PkgConfig::LCM)
+install(TARGETS psvf_lcm_cpp EXPORT psvfTargets COMPONENT dev)
+install(DIRECTORY ${_gen}/cpp/psvf_lcm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+install(FILES ${PSVF_LCM_FILES} DESTINATION ${PSVF_INSTALL_DATADIR}/lcmtypes COMPONENT runtime)
 
 # Python: the generated package, importable as `import psvf_lcm` from the environment.
-install(DIRECTORY ${_gen}/python/psvf_lcm DESTINATION . COMPONENT python)
+if(DEFINED SKBUILD)
+  install(DIRECTORY ${_gen}/python/psvf_lcm DESTINATION . COMPONENT python)
+endif()
 
 # Java: compiled against the system lcm.jar, packed into psvf_lcm.jar.
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java NO_DEFAULT_PATH)
@@ -58,7 +66,10 @@ if(LCM_JAR AND JAVAC_EXECUTABLE AND JAR_EXECUTABLE)
     COMMENT "javac + jar: psvf_lcm.jar"
     VERBATIM)
   add_custom_target(psvf_lcm_jar ALL DEPENDS ${PSVF_LCM_JAR})
-  install(FILES ${PSVF_LCM_JAR} DESTINATION psvf/share COMPONENT python)
+  install(FILES ${PSVF_LCM_JAR} DESTINATION ${PSVF_INSTALL_DATADIR}/java COMPONENT runtime)
+  if(DEFINED SKBUILD)
+    install(FILES ${PSVF_LCM_JAR} DESTINATION psvf/share COMPONENT python)
+  endif()
 else()
   message(WARNING "lcm.jar, javac or jar not found: psvf_lcm.jar (for lcm-spy) is not built")
 endif()

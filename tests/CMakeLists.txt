@@ -11,6 +11,11 @@ foreach(src ${PSVF_TEST_SOURCES})
     endif()
   endforeach()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+  if(name STREQUAL "test_hal_evdev_device")
+    # Its read()/ioctl() stand in for the kernel's evdev: exported, so that libevdev calls them.
+    set_target_properties(${name} PROPERTIES ENABLE_EXPORTS ON)
+    target_link_libraries(${name} PRIVATE ${CMAKE_DL_LIBS})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # Additional CTest registrations (e.g. the find_package consumer) live in tests/*.cmake.

@@ -1,6 +1,6 @@
 # The bus layer: psvf_bus (LCM helpers and the node classes the binaries are thin mains around)
 # and the control binaries psvf-hal, psvf-wam-control, psvf-fixture.
-add_library(psvf_bus STATIC
+add_library(psvf_bus
   src/bus.cpp
   src/validate.cpp
   src/loop_stats.cpp
@@ -9,8 +9,15 @@ add_library(psvf_bus STATIC
   src/fixture_node.cpp
 )
 add_library(psvf::bus ALIAS psvf_bus)
-target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_robot Eigen3::Eigen PRIVATE psvf_warnings)
+set_target_properties(psvf_bus PROPERTIES EXPORT_NAME bus OUTPUT_NAME psvf_bus)
+target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_robot Eigen3::Eigen
+  PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
+install(TARGETS psvf_bus EXPORT psvfTargets COMPONENT dev
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+install(DIRECTORY include/psvf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 
 set(PSVF_APPS)
 foreach(app hal wam-control fixture)
@@ -18,10 +25,15 @@ foreach(app hal wam-control fixture)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main_${src}.cpp)
     add_executable(psvf-${app} src/main_${src}.cpp)
     target_link_libraries(psvf-${app} PRIVATE psvf_bus psvf_warnings)
+    # build/bin, beside build/share/psvf (where the binaries look for the URDFs).
+    set_target_properties(psvf-${app} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
     list(APPEND PSVF_APPS psvf-${app})
   endif()
 endforeach()
 if(PSVF_APPS)
-  # Installed inside the Python package, where `psvf launch` looks for them.
-  install(TARGETS ${PSVF_APPS} RUNTIME DESTINATION psvf/bin COMPONENT python)
+  install(TARGETS ${PSVF_APPS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+  # The wheel: into the environment's bin/ (on PATH, where `psvf launch` finds them).
+  if(DEFINED SKBUILD)
+    install(TARGETS ${PSVF_APPS} RUNTIME DESTINATION ${PSVF_WHEEL_BINDIR} COMPONENT python)
+  endif()
 endif()

@@ -1,6 +1,7 @@
 #include "psvf/hal/gamepad_evdev.hpp"
 
 #include <dirent.h>
+#include <libevdev/libevdev.h>
 #include <fcntl.h>
 #include <sys/ioctl.h>
 #include <sys/stat.h>
@@ -171,9 +172,17 @@ bool EvdevParser::feed(const input_event& ev) noexcept {
 // ---------------------------------------------------------------- device
 
 namespace {
-bool has_bit(const unsigned long* bits, int bit) {
-  const int n = int(sizeof(unsigned long) * 8);
-  return (bits[bit / n] >> (bit % n)) & 1UL;
+// Opens `path` as an evdev device through libevdev; nullptr (fd closed) if it is not one.
+libevdev* open_evdev(const std::string& path, int& fd) {
+  fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return nullptr;
+  libevdev* dev = nullptr;
+  if (libevdev_new_from_fd(fd, &dev) < 0) {
+    ::close(fd);
+    fd = -1;
+    return nullptr;
+  }
+  return dev;
 }
 }  // namespace
 
@@ -188,18 +197,17 @@ std::string EvdevGamepad::find_device() {
   std::sort(paths.begin(), paths.end());
   std::string fallback;
   for (const auto& p : paths) {
-    int fd = ::open(p.c_str(), O_RDONLY | O_NONBLOCK);
-    if (fd < 0) continue;
-    char name[256] = {0};
-    ioctl(fd, EVIOCGNAME(sizeof(name) - 1), name);
-    unsigned long absbits[(ABS_CNT + 8 * sizeof(unsigned long) - 1) / (8 * sizeof(unsigned long))] = {0};
-    ioctl(fd, EVIOCGBIT(EV_ABS, sizeof(absbits)), absbits);
+    int fd = -1;
+    libevdev* dev = open_evdev(p, fd);
+    if (!dev) continue;
+    const std::string n = libevdev_get_name(dev) ? libevdev_get_name(dev) : "";
+    const bool sticks = libevdev_has_event_code(dev, EV_ABS, ABS_X) && libevdev_has_event_code(dev, EV_ABS, ABS_RX);
+    libevdev_free(dev);
     ::close(fd);
-    std::string n(name);
     if (n.find("PLAYSTATION(R)3") != std::string::npos || n.find("Sixaxis") != std::string::npos ||
         n.find("SIXAXIS") != std::string::npos)
       return p;
-    if (fallback.empty() && has_bit(absbits, ABS_X) && has_bit(absbits, ABS_RX)) fallback = p;
+    if (fallback.empty() && sticks) fallback = p;
   }
   return fallback;
 }
@@ -214,14 +222,17 @@ EvdevGamepad::EvdevGamepad(const std::string& path, EvdevMapping mapping)
   fstat(fd_, &st);
   is_device_ = S_ISCHR(st.st_mode);
   if (is_device_) {
-    char name[256] = {0};
-    if (ioctl(fd_, EVIOCGNAME(sizeof(name) - 1), name) >= 0) device_name_ = name;
+    if (int rc = libevdev_new_from_fd(fd_, &dev_); rc < 0) {
+      ::close(fd_);
+      fd_ = -1;
+      throw std::invalid_argument("evdev device '" + path_ + "': not an input device: " + std::strerror(-rc));
+    }
+    if (const char* n = libevdev_get_name(dev_)) device_name_ = n;
     // Take the axis ranges from the device.
     auto fill = [&](const EvdevSource& s) {
       if (s.kind != EvdevSource::kAbs) return;
-      input_absinfo info{};
-      if (ioctl(fd_, EVIOCGABS(s.code), &info) >= 0 && info.maximum > info.minimum)
-        mapping.ranges[s.code] = AbsRange{info.minimum, info.maximum};
+      const input_absinfo* info = libevdev_get_abs_info(dev_, static_cast<unsigned>(s.code));
+      if (info && info->maximum > info->minimum) mapping.ranges[s.code] = AbsRange{info->minimum, info->maximum};
     };
     for (const auto& a : mapping.axes) {
       fill(a.positive);
@@ -230,16 +241,21 @@ EvdevGamepad::EvdevGamepad(const std::string& path, EvdevMapping mapping)
   }
   parser_ = EvdevParser(std::move(mapping));
   if (is_device_) {
-    // Start from the device's current values.
-    for (const auto& [code, r] : parser_.mapping().ranges) {
-      input_absinfo info{};
-      if (ioctl(fd_, EVIOCGABS(code), &info) >= 0) {
-        input_event ev{};
-        ev.type = EV_ABS;
-        ev.code = static_cast<uint16_t>(code);
-        ev.value = info.value;
-        parser_.feed(ev);
-      }
+    // Start from the device's current state (libevdev read it at open).
+    input_event ev{};
+    for (int code = 0; code < ABS_CNT; ++code) {
+      if (!libevdev_has_event_code(dev_, EV_ABS, static_cast<unsigned>(code))) continue;
+      ev.type = EV_ABS;
+      ev.code = static_cast<uint16_t>(code);
+      ev.value = libevdev_get_event_value(dev_, EV_ABS, static_cast<unsigned>(code));
+      parser_.feed(ev);
+    }
+    for (int code = 0; code < KEY_CNT; ++code) {
+      if (!libevdev_has_event_code(dev_, EV_KEY, static_cast<unsigned>(code))) continue;
+      ev.type = EV_KEY;
+      ev.code = static_cast<uint16_t>(code);
+      ev.value = libevdev_get_event_value(dev_, EV_KEY, static_cast<unsigned>(code));
+      parser_.feed(ev);
     }
     input_event syn{};
     syn.type = EV_SYN;
@@ -249,6 +265,7 @@ EvdevGamepad::EvdevGamepad(const std::string& path, EvdevMapping mapping)
 }
 
 EvdevGamepad::~EvdevGamepad() {
+  if (dev_) libevdev_free(dev_);
   if (fd_ >= 0) ::close(fd_);
 }
 
@@ -272,19 +289,25 @@ bool EvdevGamepad::poll(int64_t utime, InputSample& out) noexcept {
       }
     }
   } else {
-    input_event buf[64];
+    input_event ev{};
     for (;;) {
-      ssize_t n = ::read(fd_, buf, sizeof(buf));
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        if (errno != EAGAIN && errno != EWOULDBLOCK) ok_ = false;  // ENODEV: unplugged
-        break;
+      int rc = libevdev_next_event(dev_, LIBEVDEV_READ_FLAG_NORMAL, &ev);
+      if (rc == LIBEVDEV_READ_STATUS_SYNC) {
+        // The kernel dropped events (ev is the SYN_DROPPED): libevdev hands over the difference
+        // between its state and the device's, ending in a SYN_REPORT; the frame that was cut
+        // short is never reported.
+        ++resyncs_;
+        while ((rc = libevdev_next_event(dev_, LIBEVDEV_READ_FLAG_SYNC, &ev)) == LIBEVDEV_READ_STATUS_SYNC)
+          if (parser_.feed(ev)) got = true;
+        if (rc == -EAGAIN) continue;  // synchronised: read on
       }
-      if (n == 0) break;
-      const std::size_t count = static_cast<std::size_t>(n) / sizeof(input_event);
-      for (std::size_t i = 0; i < count; ++i) {
-        if (parser_.feed(buf[i])) got = true;
+      if (rc == LIBEVDEV_READ_STATUS_SUCCESS) {
+        if (parser_.feed(ev)) got = true;
+        continue;
       }
+      if (rc != -EAGAIN && rc != -EINTR) ok_ = false;  // -ENODEV: unplugged
+      if (rc == -EINTR) continue;
+      break;
     }
   }
   if (got) {

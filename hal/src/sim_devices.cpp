@@ -1,6 +1,7 @@
 #include "psvf/hal/sim_devices.hpp"
 
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "psvf/hal/factory.hpp"
@@ -149,12 +150,39 @@ void SimDenso::target_pose(Eigen::Vector3d& p, Eigen::Quaterniond& q) noexcept {
 
 // ---------------------------------------------------------------- factories
 
+namespace {
+std::map<std::string, ArmFactory>& arm_registry() {
+  static std::map<std::string, ArmFactory> registry;
+  return registry;
+}
+}  // namespace
+
+void register_arm_backend(const std::string& name, ArmFactory factory) {
+  if (name.empty() || name == "sim")
+    throw std::invalid_argument("register_arm_backend: name '" + name + "' is empty or built in");
+  if (!factory) throw std::invalid_argument("register_arm_backend: factory for '" + name + "' is empty");
+  arm_registry()[name] = std::move(factory);
+}
+
+std::vector<std::string> arm_backends() {
+  std::vector<std::string> names{"sim"};
+  for (const auto& [name, factory] : arm_registry()) names.push_back(name);
+  return names;
+}
+
 std::unique_ptr<ArmDevice> make_arm(const ArmOptions& o) {
   if (o.backend == "sim") {
     Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(o.q0.data(), static_cast<Eigen::Index>(o.q0.size()));
     return std::make_unique<SimWam>(o.robot, q0, o.sim_rate_hz);
   }
-  throw std::invalid_argument("arm backend: unknown '" + o.backend + "' (expected sim)");
+  if (auto it = arm_registry().find(o.backend); it != arm_registry().end()) {
+    auto arm = it->second(o);
+    if (!arm) throw std::invalid_argument("arm backend '" + o.backend + "': its factory returned no arm");
+    return arm;
+  }
+  std::string known;
+  for (const auto& n : arm_backends()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("arm backend: unknown '" + o.backend + "' (expected one of: " + known + ")");
 }
 
 std::unique_ptr<TargetPositioner> make_target_positioner(const PositionerOptions& o) {

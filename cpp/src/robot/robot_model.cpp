@@ -16,8 +16,17 @@
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
-#ifndef PSVF_ROBOTS_SOURCE_DIR
-#define PSVF_ROBOTS_SOURCE_DIR ""
+#include <dlfcn.h>
+#include <unistd.h>
+#include <limits.h>
+#include <stdlib.h>
+
+// Where the shipped URDFs are relative to the file holding this code (set by cpp/robot.cmake):
+// PSVF_ROBOTS_RELATIVE_DIRS, ';'-separated (e.g. "../share/psvf/robots;robots_data"), and the
+// configured install prefix's copy PSVF_ROBOTS_INSTALL_DIR (for a static library, whose code ends
+// up in an executable anywhere; empty in the Python wheel).
+#ifndef PSVF_ROBOTS_RELATIVE_DIRS
+#define PSVF_ROBOTS_RELATIVE_DIRS "../share/psvf/robots"
 #endif
 #ifndef PSVF_ROBOTS_INSTALL_DIR
 #define PSVF_ROBOTS_INSTALL_DIR ""
@@ -259,16 +268,43 @@ Status Kinematics::jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, int fram
   return Status::kOk;
 }
 
+std::string robot_data_object_dir() {
+  Dl_info info{};
+  std::string file;
+  if (dladdr(reinterpret_cast<void*>(&robot_urdf_path), &info) != 0 && info.dli_fname != nullptr)
+    file = info.dli_fname;
+  char resolved[PATH_MAX];
+  // The main program may be named as it was started (relative, or a bare name found on PATH).
+  if (file.empty() || ::realpath(file.c_str(), resolved) == nullptr) {
+    const ssize_t n = ::readlink("/proc/self/exe", resolved, sizeof(resolved) - 1);
+    if (n <= 0) return "";
+    resolved[n] = '\0';
+  }
+  std::string path(resolved);
+  const auto slash = path.rfind('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+std::vector<std::string> robot_data_dirs() {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("PSVF_ROBOTS_DIR")) dirs.emplace_back(env);
+  const std::string here = robot_data_object_dir();
+  if (!here.empty()) {
+    std::stringstream rel(PSVF_ROBOTS_RELATIVE_DIRS);
+    std::string r;
+    while (std::getline(rel, r, ';'))
+      if (!r.empty()) dirs.push_back(here + "/" + r);
+  }
+  if (std::string(PSVF_ROBOTS_INSTALL_DIR).size()) dirs.emplace_back(PSVF_ROBOTS_INSTALL_DIR);
+  return dirs;
+}
+
 std::string robot_urdf_path(const std::string& name) {
   std::string file = name;
   if (name == "wam" || name == "wam7") file = "wam7.urdf";
   if (name == "denso" || name == "vs060") file = "vs060.urdf";
-  std::vector<std::string> dirs;
-  if (const char* env = std::getenv("PSVF_ROBOTS_DIR")) dirs.emplace_back(env);
-  if (std::string(PSVF_ROBOTS_SOURCE_DIR).size()) dirs.emplace_back(PSVF_ROBOTS_SOURCE_DIR);
-  if (std::string(PSVF_ROBOTS_INSTALL_DIR).size()) dirs.emplace_back(PSVF_ROBOTS_INSTALL_DIR);
   std::string searched;
-  for (const auto& d : dirs) {
+  for (const auto& d : robot_data_dirs()) {
     const std::string p = d + "/" + file;
     if (std::ifstream(p)) return p;
     searched += (searched.empty() ? "" : ", ") + d;

@@ -2,16 +2,18 @@
 (psvf_lcm.jar, for lcm-spy) and the system LCM jars.
 
 Lookup order for binaries and the jar: the environment variable (``PSVF_BIN_DIR`` /
-``PSVF_LCM_JAR``), then the copies installed inside the ``psvf`` package (``psvf/bin``,
-``psvf/share``, in any ``sys.path`` entry), then the build tree (``build/`` of the source
-checkout, or ``PSVF_BUILD``); the newest existing file wins among the last two, so a rebuilt
-tree is never shadowed by a stale install.
+``PSVF_LCM_JAR``), then the installed copies (binaries in the ``bin/`` of the environment psvf is
+installed in, where the wheel puts them; the jar in ``psvf/share`` of any ``sys.path`` entry),
+then the build tree (``build/bin`` and ``build/lcmtypes`` of the source checkout, or of
+``PSVF_BUILD``); the newest existing file wins among these, so a rebuilt tree is never shadowed by a
+stale install. Binaries are last looked up on ``PATH``.
 """
 from __future__ import annotations
 
 import os
 import shutil
 import sys
+import sysconfig
 from pathlib import Path
 
 BINARIES = ("psvf-hal", "psvf-wam-control", "psvf-fixture")
@@ -50,14 +52,20 @@ def find_binary(name: str) -> Path:
         if p.is_file():
             return p
         raise FileNotFoundError(f"{name}: not in PSVF_BIN_DIR={env}")
-    found = _newest([d / name for d in _package_dirs("bin")] + [_build_dir() / "cpp" / "apps" / name])
+    found = _newest([d / name for d in _environment_bin_dirs()] + [_build_dir() / "bin" / name])
     if found:
         return found
     which = shutil.which(name)
     if which:
         return Path(which)
-    raise FileNotFoundError(f"{name}: not installed in the psvf package, not in {_build_dir()}/cpp/apps "
-                            "and not on PATH (run scripts/bootstrap)")
+    raise FileNotFoundError(f"{name}: not in {', '.join(map(str, _environment_bin_dirs()))}, not in "
+                            f"{_build_dir()}/bin and not on PATH (pip install psvf, or run scripts/bootstrap)")
+
+
+def _environment_bin_dirs() -> list[Path]:
+    """The scripts directory of the running environment (and of the interpreter's own prefix)."""
+    dirs = [Path(sysconfig.get_path("scripts")), Path(sys.executable).parent]
+    return list(dict.fromkeys(d for d in dirs if d.is_dir()))
 
 
 def _is_native(path: Path) -> bool:

@@ -135,9 +135,19 @@ class Kinematics {
 };
 
 /// Path of a URDF shipped with psvf: "wam" → wam7.urdf, "denso" → vs060.urdf (or any file name in
-/// the robots directory). Looks in $PSVF_ROBOTS_DIR, the source tree's hal/robots, then the installed
-/// share/psvf/robots.
+/// the robots directory). Looks in robot_data_dirs(), in order.
 /// \throws std::invalid_argument naming the robot and the directories searched.
 std::string robot_urdf_path(const std::string& name);
+
+/// The directories robot_urdf_path() searches, in order: $PSVF_ROBOTS_DIR if set; then, relative
+/// to the file holding psvf's robot code (the shared library, the executable it is linked into, or
+/// the Python module), `../share/psvf/robots` (an install prefix's `lib/` or `bin/`, and the build
+/// tree's `bin/`, `tests/`, `bench/`) and `robots_data` (the Python package); then, for a static
+/// library only, `<configured prefix>/share/psvf/robots`. Never the source tree.
+std::vector<std::string> robot_data_dirs();
+
+/// Directory of the file (shared library or executable) that holds psvf's robot code; "" if
+/// unknown.
+std::string robot_data_object_dir();
 
 }  // namespace psvf

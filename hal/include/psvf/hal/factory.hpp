@@ -2,6 +2,7 @@
 /// \file factory.hpp
 /// Backends chosen by name (from a flag or the launch config), so a process never names a
 /// backend class: adding a real WAM or DENSO backend touches only the HAL.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,8 +35,19 @@ struct ArmOptions {
   std::vector<double> q0;        ///< initial joint positions, rad (default: the backend's home)
   double sim_rate_hz = 2000.0;   ///< sim: dynamics integration rate, Hz
 };
-/// Builds the arm; throws std::invalid_argument naming a bad option.
+/// Builds the arm: a registered backend of that name, else a built-in one ("sim"); throws
+/// std::invalid_argument naming a bad option or an unknown backend.
 std::unique_ptr<ArmDevice> make_arm(const ArmOptions& options);
+
+/// Makes an arm from its options (the registered constructor of a backend).
+using ArmFactory = std::function<std::unique_ptr<ArmDevice>(const ArmOptions&)>;
+/// Registers an arm backend under `name` (e.g. "barrett-wam" for a libbarrett backend built out of
+/// tree), so that make_arm({.backend = name}) builds it. Registering a name again replaces it;
+/// "sim" cannot be replaced. Throws std::invalid_argument for an empty name, "sim" or an empty
+/// factory. Not thread-safe: register before the HAL starts (e.g. first thing in main()).
+void register_arm_backend(const std::string& name, ArmFactory factory);
+/// Names make_arm accepts: "sim", then the registered backends in name order.
+std::vector<std::string> arm_backends();
 
 /// Target-positioner choice.
 struct PositionerOptions {

@@ -1,6 +1,7 @@
 #pragma once
 /// \file gamepad_evdev.hpp
-/// A real Linux gamepad through the evdev interface (/dev/input/event*), with the Sony
+/// A real Linux gamepad through the evdev interface (/dev/input/event*, read with libevdev,
+/// which resynchronises the state after the kernel drops events), with the Sony
 /// Sixaxis (DualShock 3) mapping of paper section III-A as default: the two thumb sticks give
 /// four input DoF, the two pairs of pressure-sensitive shoulder triggers two more.
 #include <linux/input.h>
@@ -11,6 +12,8 @@
 #include <vector>
 
 #include "psvf/hal/input_device.hpp"
+
+struct libevdev;
 
 namespace psvf::hal {
 
@@ -81,7 +84,10 @@ class EvdevParser {
   InputSample sample_;
 };
 
-/// A gamepad read from an evdev character device (or any file of input_event records).
+/// A gamepad read from an evdev character device through libevdev (or from a file of recorded
+/// input_event records, read directly). After a SYN_DROPPED from the device, libevdev's
+/// synchronisation events (the device's current state) are fed to the parser, so the next sample
+/// is the device's true state rather than a frame patched from before and after the loss.
 class EvdevGamepad : public InputDevice {
  public:
   /// \param[in] path     /dev/input/eventN, "auto" (first device whose name contains
@@ -91,6 +97,8 @@ class EvdevGamepad : public InputDevice {
   /// Throws std::invalid_argument naming the path if it cannot be opened.
   EvdevGamepad(const std::string& path, EvdevMapping mapping = EvdevMapping::sixaxis());
   ~EvdevGamepad() override;
+  EvdevGamepad(const EvdevGamepad&) = delete;
+  EvdevGamepad& operator=(const EvdevGamepad&) = delete;
   std::string name() const override { return "evdev:" + path_; }
   int num_axes() const override { return static_cast<int>(parser_.mapping().axes.size()); }
   int num_buttons() const override { return static_cast<int>(parser_.mapping().buttons.size()); }
@@ -101,6 +109,8 @@ class EvdevGamepad : public InputDevice {
   const EvdevParser& parser() const noexcept { return parser_; }
   /// Device name (EVIOCGNAME; empty for a recorded file).
   const std::string& device_name() const noexcept { return device_name_; }
+  /// Times the device reported SYN_DROPPED and its state was resynchronised.
+  long resyncs() const noexcept { return resyncs_; }
   /// Finds a gamepad among /dev/input/event*; "" if none.
   static std::string find_device();
 
@@ -108,6 +118,8 @@ class EvdevGamepad : public InputDevice {
   std::string path_;
   std::string device_name_;
   int fd_ = -1;
+  libevdev* dev_ = nullptr;  // set for a character device
+  long resyncs_ = 0;
   bool ok_ = true;
   bool is_device_ = false;
   bool started_ = false;
