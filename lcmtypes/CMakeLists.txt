@@ -23,12 +23,21 @@ foreach(f ${PSVF_LCM_FILES})
   list(APPEND _java_out ${_gen}/java/psvf_lcm/${t}.java)
 endforeach()
 
+# Type stubs for the Python classes (lcm_pyi.py), so that a type checker knows the messages' fields.
+find_package(Python3 COMPONENTS Interpreter)
+set(_pyi_cmd)
+if(Python3_Interpreter_FOUND)
+  set(_pyi_cmd COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_pyi.py ${_gen}/python/psvf_lcm
+                       ${PSVF_LCM_FILES})
+  list(APPEND _py_out ${_gen}/python/psvf_lcm/__init__.pyi)
+endif()
 add_custom_command(
   OUTPUT ${_cpp_out} ${_py_out} ${_java_out}
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${_gen}/cpp/psvf_lcm ${_gen}/python/psvf_lcm ${_gen}/java/psvf_lcm
   COMMAND ${LCM_GEN_EXECUTABLE} --cpp --cpp-hpath ${_gen}/cpp --python --ppath ${_gen}/python
           --java --jpath ${_gen}/java ${PSVF_LCM_FILES}
-  DEPENDS ${PSVF_LCM_FILES}
+  ${_pyi_cmd}
+  DEPENDS ${PSVF_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_pyi.py
   COMMENT "lcm-gen: psvf_lcm for C++, Python and Java"
   VERBATIM)
 add_custom_target(psvf_lcm_gen ALL DEPENDS ${_cpp_out} ${_py_out})

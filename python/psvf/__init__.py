@@ -29,6 +29,12 @@ except ImportError as _err:  # pragma: no cover - reported on first use instead
     _core_import_error = _err
 
 
+__all__ = [
+    "__version__", "LinearFixture", "PositiveSpanFixture", "filter_command", "ortho_impedance",
+    "pos_vectors", "project", "fixtures", *sorted(_SUBMODULES),
+]
+
+
 def __getattr__(name: str):
     if name in _SUBMODULES:
         return importlib.import_module(f"{__name__}.{name}")

@@ -7,7 +7,7 @@ Every function raises ValueError naming the bad argument.
 from __future__ import annotations
 
 import enum
-from typing import Any, Union
+from typing import Any, Literal, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -15,6 +15,8 @@ import numpy.typing as npt
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
 CTau = Union[float, ArrayLike]
+#: The two ways to compute φ_Δ: the paper's greedy picks, or the exact cone projection.
+MethodName = Literal["greedy", "cone"]
 
 # This stub covers the fixture core (cpp/src/bindings/core.cpp); the robot, simulation and grasp
 # bindings are not described here.
@@ -33,7 +35,7 @@ class Method(enum.IntEnum):
 
 class PositiveSpanFixture:
     """v = φ_Δ + c_τ ⊙ (φ − φ_Δ) (paper eq. 2), preallocated for up to `capacity` columns."""
-    def __init__(self, n: int, c_tau: CTau, method: Union[str, Method] = "greedy", capacity: int = 64) -> None: ...
+    def __init__(self, n: int, c_tau: CTau, method: Union[MethodName, Method] = "greedy", capacity: int = 64) -> None: ...
     def filter(self, phi: ArrayLike, delta_star: ArrayLike) -> FloatArray:
         """phi (n,), delta_star (n, m ≤ capacity) -> v (n,), units of phi."""
     def filter_batch(self, phis: ArrayLike, delta_star: ArrayLike) -> FloatArray:
@@ -47,7 +49,7 @@ class PositiveSpanFixture:
     @property
     def capacity(self) -> int: ...
     @property
-    def method(self) -> str: ...
+    def method(self) -> MethodName: ...
     @property
     def last_projection(self) -> FloatArray:
         """φ_Δ (n,) of the last filter() call."""
@@ -59,7 +61,7 @@ class PositiveSpanFixture:
         """Cone: λ (m,) ≥ 0 of the last filter(), φ_Δ = δ*λ; empty for greedy."""
 
 def pos_vectors(delta_star: ArrayLike, phi: ArrayLike) -> list[int]: ...
-def project(delta_star: ArrayLike, phi: ArrayLike, method: Union[str, Method] = "greedy") -> FloatArray: ...
+def project(delta_star: ArrayLike, phi: ArrayLike, method: Union[MethodName, Method] = "greedy") -> FloatArray: ...
 def cone_project(delta_star: ArrayLike, phi: ArrayLike) -> tuple[FloatArray, FloatArray, int]:
     """-> (φ_Δ (n,), λ (m,), active-set iterations)."""
 

@@ -16,13 +16,19 @@ Every function raises ``ValueError`` naming the bad argument (shape, NaN/Inf, c_
 """
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 
 from . import _core
 from . import _validate as _v
 from ._core import LinearFixture, Method, PositiveSpanFixture, Status
 
+#: ``method`` of the laws: the paper's greedy picks or the exact cone projection.
+MethodName = Literal["greedy", "cone"]
+
 __all__ = [
+    "MethodName",
     "PositiveSpanFixture", "LinearFixture", "Method", "Status",
     "pos_vectors", "project", "filter_command", "ortho_impedance", "cone_project",
 ]
@@ -38,7 +44,7 @@ def pos_vectors(delta_star, phi) -> list[int]:
     return _core.pos_vectors(delta_star, phi)
 
 
-def project(delta_star, phi, method: str = "greedy") -> np.ndarray:
+def project(delta_star, phi, method: MethodName = "greedy") -> np.ndarray:
     """φ_Δ (n,): the part of phi (n,) in the positive span of delta_star (n, m).
 
     method "greedy": projection onto the span of the greedy picks (eqs. 4–11);
@@ -54,7 +60,7 @@ def cone_project(delta_star, phi) -> tuple[np.ndarray, np.ndarray]:
     return phi_delta, lam
 
 
-def filter_command(delta_star, phi, c_tau, method: str = "greedy") -> np.ndarray:
+def filter_command(delta_star, phi, c_tau, method: MethodName = "greedy") -> np.ndarray:
     """One-shot Positive-Span Virtual Fixture (eq. 2): v = φ_Δ + c_τ ⊙ (φ − φ_Δ).
 
     delta_star (n, m), phi (n,), c_tau scalar or (n,) in [0, 1] -> v (n,), units of phi.

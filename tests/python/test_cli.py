@@ -8,9 +8,10 @@ import psvf
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_version_matches_pyproject():
-    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert psvf.__version__ == meta["project"]["version"]
+def test_version_matches_the_installed_metadata():
+    from importlib.metadata import version
+
+    assert psvf.__version__ == version("psvf")
 
 
 def test_cli_prints_version():

@@ -1,10 +1,26 @@
 // Links psvf::robot from an installed psvf: loads the installed WAM URDF and runs a few control ticks.
+// With --expect-robots DIR, also checks that psvf::robot_urdf_path finds the WAM in DIR on its own
+// (a shared-library install finds share/psvf/robots relative to its lib/, wherever the prefix is).
 #include <cstdio>
+#include <cstring>
+#include <exception>
 
 #include <psvf/robot/arm_sim.hpp>
 #include <psvf/robot/cartesian_velocity_controller.hpp>
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc == 3 && !std::strcmp(argv[1], "--expect-robots")) {
+    try {
+      const std::string found = psvf::robot_urdf_path("wam"), expected = std::string(argv[2]) + "/wam7.urdf";
+      if (found != expected) {
+        std::printf("robot_urdf_path(\"wam\") = %s, expected %s\n", found.c_str(), expected.c_str());
+        return 5;
+      }
+    } catch (const std::exception& e) {
+      std::printf("robot_urdf_path(\"wam\") failed: %s\n", e.what());
+      return 6;
+    }
+  }
   psvf::RobotModel wam(std::string(PSVF_INSTALLED_ROBOTS) + "/wam7.urdf");
   psvf::ArmSim sim(wam, 0.001);
   psvf::CartesianVelocityController ctl(wam, psvf::JointPidGains::from_model(wam));

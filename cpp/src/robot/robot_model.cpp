@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -293,7 +294,7 @@ std::vector<std::string> robot_data_dirs() {
     std::stringstream rel(PSVF_ROBOTS_RELATIVE_DIRS);
     std::string r;
     while (std::getline(rel, r, ';'))
-      if (!r.empty()) dirs.push_back(here + "/" + r);
+      if (!r.empty()) dirs.push_back((std::filesystem::path(here) / r).lexically_normal().string());
   }
   if (std::string(PSVF_ROBOTS_INSTALL_DIR).size()) dirs.emplace_back(PSVF_ROBOTS_INSTALL_DIR);
   return dirs;

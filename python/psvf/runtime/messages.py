@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Union
 
 import lcm
 import psvf_lcm
@@ -25,6 +25,12 @@ CHANNELS = {
     "DENSO_COMMAND": psvf_lcm.pose_t,
     "TARGET_POSE": psvf_lcm.pose_t,
 }
+#: Any psvf_lcm message (the classes are typed by the stubs the build writes beside them).
+Message = Union[
+    psvf_lcm.estop_t, psvf_lcm.fixture_vectors_t, psvf_lcm.gamepad_t, psvf_lcm.joint_command_t,
+    psvf_lcm.joint_state_t, psvf_lcm.pose_t, psvf_lcm.status_t, psvf_lcm.target_set_t,
+    psvf_lcm.trial_event_t, psvf_lcm.twist_cmd_t,
+]
 STATUS_PREFIX = "PSVF_STATUS_"
 TYPES = [getattr(psvf_lcm, n) for n in dir(psvf_lcm) if n.endswith("_t")]
 _BY_FINGERPRINT = {t._get_packed_fingerprint(): t for t in TYPES}
@@ -37,7 +43,7 @@ def status_channel(process: str) -> str:
     return STATUS_PREFIX + "".join("_" if c in "- " else c.upper() for c in process)
 
 
-def decode(data: bytes):
+def decode(data: bytes) -> Message:
     """Decodes any psvf_lcm message by its fingerprint; ValueError if unknown or malformed."""
     t = _BY_FINGERPRINT.get(bytes(data[:8]))
     if t is None:
@@ -52,7 +58,7 @@ def decode(data: bytes):
 class LogEvent:
     channel: str
     timestamp: int  # µs since the epoch, when the logger received it
-    msg: object
+    msg: Message  # narrow with isinstance(event.msg, psvf_lcm.joint_state_t) etc.
 
 
 def read_log(path: str | Path) -> Iterator[LogEvent]:
