@@ -7,13 +7,15 @@ add_library(psvf_bus
   src/hal_node.cpp
   src/wam_control_node.cpp
   src/fixture_node.cpp
+  src/estop_auth.cpp
 )
 add_library(psvf::bus ALIAS psvf_bus)
 set_target_properties(psvf_bus PROPERTIES EXPORT_NAME bus OUTPUT_NAME psvf_bus)
 target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# OpenSSL::Crypto comes from cmake/psvfDependencies.cmake.
 target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_robot Eigen3::Eigen
-  PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
+  PRIVATE OpenSSL::Crypto $<BUILD_INTERFACE:psvf_warnings>)
 install(TARGETS psvf_bus EXPORT psvfTargets COMPONENT dev
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

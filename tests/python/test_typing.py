@@ -39,3 +39,11 @@ def test_wrong_method_and_message_field_are_type_errors(tmp_path, cache):
     assert out.returncode == 1, out.stdout
     assert 'Argument "method" to "filter_command" has incompatible type "Literal[\'cones\']"' in out.stdout
     assert '"joint_state_t" has no attribute "positions"' in out.stdout
+
+
+def test_the_message_union_names_every_message_type():
+    from typing import get_args
+
+    from psvf.runtime import messages
+
+    assert set(get_args(messages.Message)) == set(messages.TYPES)

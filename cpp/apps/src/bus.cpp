@@ -11,10 +11,14 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <limits>
 #include <numeric>
+#include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "psvf_lcm/estop_t.hpp"
@@ -107,6 +111,8 @@ const char* to_string(Reject r) noexcept {
     case Reject::kNonFinite: return "non_finite";
     case Reject::kOutOfRange: return "out_of_range";
     case Reject::kStale: return "stale";
+    case Reject::kForeign: return "foreign";
+    case Reject::kUnauthorized: return "unauthorized";
   }
   return "unknown";
 }
@@ -153,7 +159,7 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::joint_command_t>() {
   return v;
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::status_t>() {
-  static const std::vector<int> v{13, 5};  // name (≥ 5 bytes) + value (8); fault (≥ 5 bytes)
+  static const std::vector<int> v{13, 5, 5};  // name (≥ 5 bytes) + value (8); fault, role (≥ 5 bytes)
   return v;
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::twist_cmd_t>() {
@@ -175,8 +181,47 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::estop_t>() {
 
 // ---------------------------------------------------------------- bus
 
-Bus::Bus(const std::string& url) : lcm_(url) {
-  if (!lcm_.good()) throw std::runtime_error("LCM could not be initialised with URL '" + url + "'");
+std::string resolve_lcm_url(const std::string& url) {
+  if (!url.empty()) return url;
+  if (const char* env = std::getenv("LCM_DEFAULT_URL"); env && *env) return env;
+  if (const char* old = std::getenv("PSVF_LCM_URL"); old && *old) {
+    std::fprintf(stderr, "psvf: warning: PSVF_LCM_URL is deprecated: set LCM_DEFAULT_URL or pass --lcm-url\n");
+    return old;
+  }
+  return kDefaultLcmUrl;
+}
+
+void check_lcm_ttl(const std::string& url, bool allow_routed_ttl) {
+  if (url.rfind("udpm://", 0) != 0) return;
+  const auto q = url.find('?');
+  if (q == std::string::npos) return;  // LCM's default ttl is 0
+  for (size_t pos = q + 1; pos < url.size();) {
+    size_t end = url.find('&', pos);
+    if (end == std::string::npos) end = url.size();
+    const std::string item = url.substr(pos, end - pos);
+    if (item.rfind("ttl=", 0) == 0) {
+      const std::string v = item.substr(4);
+      if (v.empty() || v.size() > 3 || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) > 255)
+        throw std::invalid_argument("LCM URL '" + url + "': ttl must be in 0..255, got '" + v + "'");
+      if (std::stoi(v) > 1 && !allow_routed_ttl)
+        throw std::invalid_argument("LCM URL '" + url + "': ttl=" + v +
+                                    " sends the bus beyond the local network (ttl=0: this host, ttl=1: this subnet); "
+                                    "pass --allow-routed-ttl if that is meant");
+    }
+    pos = end + 1;
+  }
+}
+
+namespace {
+std::string checked_url(const std::string& url, bool allow_routed_ttl) {
+  std::string resolved = resolve_lcm_url(url);
+  check_lcm_ttl(resolved, allow_routed_ttl);
+  return resolved;
+}
+}  // namespace
+
+Bus::Bus(const std::string& url, bool allow_routed_ttl) : lcm_(checked_url(url, allow_routed_ttl)) {
+  if (!lcm_.good()) throw std::runtime_error("LCM could not be initialised with URL '" + resolve_lcm_url(url) + "'");
 }
 
 Bus::~Bus() = default;
@@ -249,9 +294,67 @@ std::string status_channel(const std::string& process) {
   return ch;
 }
 
-StatusPublisher::StatusPublisher(Bus& bus, std::string process, double period)
+int64_t new_instance_id() {
+  std::random_device rd;
+  int64_t id = 0;
+  while (id == 0) id = static_cast<int64_t>((uint64_t(rd()) << 32) ^ uint64_t(rd())) & 0x7fffffffffffffffLL;
+  return id;
+}
+
+StatusPublisher::StatusPublisher(Bus& bus, std::string process, double period, std::vector<std::string> roles)
     : bus_(bus), process_(std::move(process)), channel_(status_channel(process_)),
-      period_ns_(static_cast<int64_t>(period * 1e9)) {}
+      period_ns_(static_cast<int64_t>(period * 1e9)), roles_(std::move(roles)),
+      instance_id_(new_instance_id()), start_utime_(now_utime()) {
+  roles_.insert(roles_.begin(), channel_);
+  bus_.subscribe<psvf_lcm::status_t>(std::string(channels::kStatusPrefix) + ".*",
+                                     [this](const psvf_lcm::status_t& s, int64_t) { return on_status(s); });
+}
+
+Reject StatusPublisher::on_status(const psvf_lcm::status_t& s) {
+  if (s.instance_id == instance_id_ || s.state == psvf_lcm::status_t::STOPPING) return Reject::kNone;
+  std::string shared;
+  const std::string theirs_channel = status_channel(s.process);
+  for (const auto& r : roles_) {
+    if (r == theirs_channel || std::find(s.roles.begin(), s.roles.end(), r) != s.roles.end()) {
+      shared = r;
+      break;
+    }
+  }
+  if (shared.empty()) return Reject::kNone;
+  const bool they_are_older = s.start_utime < start_utime_ ||
+                              (s.start_utime == start_utime_ && s.instance_id < instance_id_);
+  if (!they_are_older) {
+    bus_.counters().add("singleton.newcomer_refused");
+    return Reject::kNone;
+  }
+  if (!claiming_) {
+    // Running already: the bus has no authentication, so a heartbeat claiming to be older is
+    // counted, never obeyed (else any datagram could stop a running HAL).
+    bus_.counters().add("singleton.conflict");
+    return Reject::kNone;
+  }
+  if (conflict_.empty()) {
+    std::ostringstream os;
+    os << "another instance holds the role " << shared << " on this bus: " << s.process << " (instance "
+       << std::hex << s.instance_id << std::dec << ", started " << (start_utime_ - s.start_utime) / 1000
+       << " ms before this one); refusing to run a second one";
+    conflict_ = os.str();
+  }
+  return Reject::kNone;
+}
+
+void StatusPublisher::claim(double window) {
+  const int64_t end = monotonic_ns() + static_cast<int64_t>(window * 1e9);
+  claiming_ = true;
+  while (conflict_.empty()) {
+    maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {});
+    const int64_t now = monotonic_ns();
+    if (now >= end || stop_requested()) break;
+    bus_.handle_until(std::min(end, last_ns_ + period_ns_));
+  }
+  claiming_ = false;
+  if (!conflict_.empty()) throw std::runtime_error(conflict_);
+}
 
 void StatusPublisher::maybe_publish(int8_t state, double loop_rate_hz,
                                     const std::vector<std::string>& faults, bool force) {
@@ -272,6 +375,10 @@ void StatusPublisher::maybe_publish(int8_t state, double loop_rate_hz,
   s.num_counters = static_cast<int32_t>(s.counter_names.size());
   s.faults = faults;
   s.num_faults = static_cast<int32_t>(faults.size());
+  s.instance_id = instance_id_;
+  s.start_utime = start_utime_;
+  s.roles = roles_;
+  s.num_roles = static_cast<int32_t>(roles_.size());
   bus_.publish(channel_, s);
 }
 
@@ -289,8 +396,8 @@ void RateMeter::tick(int64_t t_ns) noexcept {
 }
 
 double SampleStats::percentile(double p) const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> s(samples_);
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> s(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_));
   std::sort(s.begin(), s.end());
   double pos = std::clamp(p, 0.0, 100.0) / 100.0 * double(s.size() - 1);
   auto lo = static_cast<std::size_t>(std::floor(pos));
@@ -300,13 +407,13 @@ double SampleStats::percentile(double p) const {
 }
 
 double SampleStats::max() const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return *std::max_element(samples_.begin(), samples_.end());
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  return *std::max_element(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_));
 }
 
 double SampleStats::mean() const {
-  if (samples_.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return std::accumulate(samples_.begin(), samples_.end(), 0.0) / double(samples_.size());
+  if (n_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  return std::accumulate(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(n_), 0.0) / double(n_);
 }
 
 // ---------------------------------------------------------------- args
