@@ -10,7 +10,7 @@ add_library(psvf_bus STATIC
 )
 add_library(psvf::bus ALIAS psvf_bus)
 target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_robot Eigen3::Eigen PRIVATE psvf_warnings)
+target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_assist psvf_robot Eigen3::Eigen PRIVATE psvf_warnings)
 
 set(PSVF_APPS)
 foreach(app hal wam-control fixture)

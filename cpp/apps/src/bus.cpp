@@ -137,7 +137,9 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::gamepad_t>() {
   return v;
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::target_set_t>() {
-  static const std::vector<int> v{24, 32};  // points [n][3], orientations [n][4]
+  // points [n][3], orientations [n][4], goal_sizes (int32), goal poses [n][3] + [n][4],
+  // params: name (≥ 5 bytes) + value (8)
+  static const std::vector<int> v{24, 32, 4, 56, 13};
   return v;
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::fixture_vectors_t>() {
@@ -166,6 +168,10 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::pose_t>() {
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::trial_event_t>() {
   static const std::vector<int> v{};
+  return v;
+}
+template <> const std::vector<int>& wire_lengths<psvf_lcm::intent_t>() {
+  static const std::vector<int> v{8};  // posterior (double)
   return v;
 }
 template <> const std::vector<int>& wire_lengths<psvf_lcm::estop_t>() {

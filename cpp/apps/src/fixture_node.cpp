@@ -71,6 +71,14 @@ Reject FixtureNode::on_target_set(const psvf_lcm::target_set_t& m, int64_t) {
     for (int i = 0; i < 4; ++i) quats_(i, j) = m.orientations[j][i];
     quats_.col(j).normalize();
   }
+  if (m.num_goal_poses > opt_.capacity) return Reject::kOutOfRange;
+  if (!m.law.empty()) {
+    r = set_law(m);
+    if (r != Reject::kNone) return r;
+  } else {
+    law_.reset();
+    posterior_.reset();
+  }
   trial_id_ = m.trial_id;
   const Eigen::Map<const Eigen::VectorXd> c(m.c_tau, 6);
   greedy_.set_c_tau(c);
@@ -78,6 +86,70 @@ Reject FixtureNode::on_target_set(const psvf_lcm::target_set_t& m, int64_t) {
   fixture_ = m.method == psvf_lcm::fixture_vectors_t::METHOD_CONE ? &cone_ : &greedy_;
   bus_.counters().add("target_sets");
   return Reject::kNone;
+}
+
+Reject FixtureNode::set_law(const psvf_lcm::target_set_t& m) {
+  // The target set is republished while the trial runs: a repeat keeps the law and its posterior.
+  const psvf_lcm::target_set_t& s = law_source_;
+  if (law_ && m.trial_id == trial_id_ && m.law == s.law && m.goal_sizes == s.goal_sizes &&
+      m.goal_positions == s.goal_positions && m.goal_orientations == s.goal_orientations &&
+      m.param_names == s.param_names && m.param_values == s.param_values && m.method == s.method &&
+      std::equal(m.c_tau, m.c_tau + 6, s.c_tau))
+    return Reject::kNone;
+  try {
+    std::vector<Eigen::Matrix3Xd> pos;
+    std::vector<Eigen::Matrix4Xd> quat;
+    int k0 = 0;
+    for (int32_t k : m.goal_sizes) {
+      Eigen::Matrix3Xd p(3, k);
+      Eigen::Matrix4Xd q(4, k);
+      for (int j = 0; j < k; ++j) {
+        for (int i = 0; i < 3; ++i) p(i, j) = m.goal_positions[static_cast<size_t>(k0 + j)][static_cast<size_t>(i)];
+        for (int i = 0; i < 4; ++i) q(i, j) = m.goal_orientations[static_cast<size_t>(k0 + j)][static_cast<size_t>(i)];
+      }
+      pos.push_back(p);
+      quat.push_back(q);
+      k0 += k;
+    }
+    intent::GoalSet goals(pos, quat);
+    assist::AssistParams params;
+    params.c_tau = m.c_tau[0];
+    params.method = m.method == psvf_lcm::fixture_vectors_t::METHOD_CONE ? Method::kCone : Method::kGreedy;
+    for (size_t i = 0; i < m.param_names.size(); ++i) params.set(m.param_names[i], m.param_values[i], m.law);
+    auto law = assist::make_law(m.law, params, goals);  // validates
+    intent::PosteriorParams pp;
+    pp.beta = params.beta;
+    pp.gamma = params.gamma;
+    pp.rot_scale = params.rot_scale;
+    posterior_ = std::make_unique<intent::GoalPosterior>(std::move(goals), pp);
+    law_ = std::move(law);
+  } catch (const std::invalid_argument& e) {
+    bus_.counters().add("fixture.bad_law");
+    std::fprintf(stderr, "%s: target set %d: %s\n", opt_.process.c_str(), m.trial_id, e.what());
+    return Reject::kOutOfRange;
+  }
+  law_source_ = m;
+  intent_.posterior.assign(static_cast<size_t>(posterior_->size()), 0.0);
+  intent_.law = m.law;
+  bus_.counters().add("laws");
+  return Reject::kNone;
+}
+
+void FixtureNode::publish_intent(int64_t utime, int64_t twist_seq, Status st) {
+  const intent::GoalPosterior& post = *posterior_;
+  intent_.utime = utime;
+  intent_.twist_seq = twist_seq;
+  intent_.trial_id = trial_id_;
+  intent_.num_goals = post.size();
+  for (int g = 0; g < post.size(); ++g) intent_.posterior[static_cast<size_t>(g)] = post.probs()[g];
+  intent_.most_likely = post.most_likely();
+  intent_.confidence = post.confidence();
+  const assist::LawDiagnostics& d = law_->diagnostics();
+  intent_.alpha = d.alpha;
+  intent_.c_tau = d.c_tau;
+  intent_.goal = d.goal;
+  intent_.status = static_cast<int8_t>(st);
+  bus_.publish(channels::kIntent, intent_);
 }
 
 Reject FixtureNode::on_trial(const psvf_lcm::trial_event_t& m, int64_t) {
@@ -112,7 +184,16 @@ bool FixtureNode::tick() {
 
   int m = 0;
   Status st = Status::kOk;
-  if (opt_.coordinated) {
+  if (law_) {
+    st = posterior_->update(p_, q_);
+    Eigen::Matrix<double, 6, 1> v;
+    if (st == Status::kOk) st = law_->step(phi, p_, q_, *posterior_, v);
+    v_ = v;
+    if (st != Status::kOk) {
+      bus_.counters().add(std::string("fixture.") + to_string(st));
+      v_.setZero();
+    }
+  } else if (opt_.coordinated) {
     m = static_cast<int>(points_.cols());
     if (m > 0) st = fixtures::toward_poses(points_, quats_, p_, q_, opt_.rot_scale, delta_star_.leftCols(m));
   } else {
@@ -122,8 +203,8 @@ bool FixtureNode::tick() {
     if (st == Status::kOk && mq > 0) st = fixtures::toward_orientations(quats_, q_, delta_star_.middleCols(mp, mq));
     m = mp + mq;
   }
-  if (st == Status::kOk) st = fixture_->filter(phi_, delta_star_.leftCols(m), v_);
-  if (st != Status::kOk) {
+  if (!law_ && st == Status::kOk) st = fixture_->filter(phi_, delta_star_.leftCols(m), v_);
+  if (!law_ && st != Status::kOk) {
     bus_.counters().add(std::string("fixture.") + to_string(st));
     v_.setZero();
   }
@@ -140,6 +221,7 @@ bool FixtureNode::tick() {
   }
   tw.status = static_cast<int8_t>(st);
   bus_.publish(channels::kTwist, tw);
+  if (law_) publish_intent(tw.utime, tw.seq, st);
 
   fv_.utime = tw.utime;
   fv_.m = m;
@@ -147,11 +229,13 @@ bool FixtureNode::tick() {
   for (int i = 0; i < 6; ++i) {
     fv_.delta_star[i].resize(m);
     for (int j = 0; j < m; ++j) fv_.delta_star[i][j] = delta_star_(i, j);
-    fv_.c_tau[i] = fixture_->c_tau()[i];
+    fv_.c_tau[i] = law_ ? std::max(0.0, law_->diagnostics().c_tau) : fixture_->c_tau()[i];
   }
   fv_.picked.clear();
   const bool greedy = fixture_->method() == Method::kGreedy;
-  if (greedy) {
+  if (law_) {
+    // the law's own fixture vectors (psvf, psvf_goal) stay inside it; intent_t reports the law
+  } else if (greedy) {
     for (int k = 0; k < fixture_->greedy().num_picked(); ++k) fv_.picked.push_back(fixture_->greedy().picked()[k]);
   } else {
     for (int k = 0; k < fixture_->cone().num_active(); ++k) fv_.picked.push_back(fixture_->cone().active()[k]);

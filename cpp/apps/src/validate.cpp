@@ -86,6 +86,31 @@ Reject validate(const psvf_lcm::target_set_t& m, int max_points, int max_orienta
     if (!all_finite(q)) return Reject::kNonFinite;
     if (!unit_quat(q.data())) return Reject::kOutOfRange;
   }
+  // the scene's goals and the law's parameters
+  if (m.num_goals < 0 || m.num_goal_poses < 0 || m.num_params < 0 ||
+      m.goal_sizes.size() != static_cast<std::size_t>(m.num_goals) ||
+      m.goal_positions.size() != static_cast<std::size_t>(m.num_goal_poses) ||
+      m.goal_orientations.size() != static_cast<std::size_t>(m.num_goal_poses) ||
+      m.param_names.size() != static_cast<std::size_t>(m.num_params) ||
+      m.param_values.size() != static_cast<std::size_t>(m.num_params))
+    return Reject::kOutOfRange;
+  if (m.law.empty() != (m.num_goals == 0)) return Reject::kOutOfRange;  // a law needs goals, goals a law
+  int64_t total = 0;
+  for (int32_t k : m.goal_sizes) {
+    if (k < 1) return Reject::kOutOfRange;
+    total += k;
+  }
+  if (total != m.num_goal_poses) return Reject::kOutOfRange;
+  for (const auto& p : m.goal_positions) {
+    if (p.size() != 3) return Reject::kOutOfRange;
+    if (!all_finite(p)) return Reject::kNonFinite;
+  }
+  for (const auto& q : m.goal_orientations) {
+    if (q.size() != 4) return Reject::kOutOfRange;
+    if (!all_finite(q)) return Reject::kNonFinite;
+    if (!unit_quat(q.data())) return Reject::kOutOfRange;
+  }
+  if (!all_finite(m.param_values)) return Reject::kNonFinite;
   return Reject::kNone;
 }
 

@@ -78,6 +78,10 @@ class LcmPipeline:
         self.lc.subscribe("PSVF_TWIST", self._on_twist)
         self.lc.subscribe("TARGET_POSE", self._on_target_pose)
         self._cyl = np.full(7, np.nan)
+        self._scene = None
+        self.reached = -1
+        self.intents = []    #: intent_t of the current scene trial (psvf-fixture with a law)
+        self.lc.subscribe("PSVF_INTENT", self._on_intent)
 
     # -- messages
     def _on_palm(self, channel, data):
@@ -87,7 +91,11 @@ class LcmPipeline:
         self._q = q / np.linalg.norm(q)
         if self._state == RUNNING:
             now = time.monotonic() - self._t0
-            if self._inside(self._p, self._q):
+            if self._scene is not None:
+                self.reached = self._scene.reached(self._p, self._q)
+                if self.reached >= 0:
+                    self._state, self._success_time = SUCCESS, now
+            elif self._inside(self._p, self._q):
                 self._state, self._success_time = SUCCESS, now
 
     def _on_state(self, channel, data):
@@ -107,6 +115,11 @@ class LcmPipeline:
         if m.trial_id == self._trial_id:
             self._phi = np.array(m.phi, float)
             self._v = np.array(m.v, float)
+
+    def _on_intent(self, channel, data):
+        m = self.t.intent_t.decode(data)
+        if m.trial_id == self._trial_id and self._state == RUNNING:
+            self.intents.append(m)
 
     def _pump_until(self, deadline: float) -> None:
         while True:
@@ -141,14 +154,9 @@ class LcmPipeline:
         m.device = "psvf-experiment"
         self.lc.publish("PSVF_GAMEPAD", m.encode())
 
-    def _set_targets(self, trial_id, points, quats, c_tau) -> None:
-        m = self.t.target_set_t()
-        m.trial_id = int(trial_id)
-        m.num_points, m.points = len(points), [list(map(float, p)) for p in points]
-        m.num_orientations, m.orientations = len(quats), [list(map(float, q)) for q in quats]
-        m.c_tau = [float(c) for c in np.broadcast_to(np.asarray(c_tau, float), (6,))]
-        m.method = self.method
-        self._target_set = m
+    def _set_targets(self, trial_id, points, quats, c_tau, goals=None, law: str = "", params=None) -> None:
+        from psvf.runtime.messages import target_set
+        self._target_set = target_set(trial_id, points, quats, c_tau, self.method, goals, law, params)
         self._trial_id = int(trial_id)
         self._publish_target_set()
 
@@ -206,6 +214,7 @@ class LcmPipeline:
         self._tp, self._tq = np.asarray(target_position, float), np.asarray(target_quat, float)
         self._rr, self._ra, self._timeout = float(region_radius), float(region_angle), float(timeout)
         self._state = TIMEOUT  # not running while positioning
+        self._scene = None
         tid = self.trial_id
         if not self.move_to(start_position, start_quat, 900000 + tid):
             return False
@@ -217,6 +226,33 @@ class LcmPipeline:
         self._state = SUCCESS if self._inside(self._p, self._q) else RUNNING
         if self._state == SUCCESS:
             self._success_time = 0.0
+        self._event(self.t.trial_event_t.START)
+        return True
+
+    def begin_scene_trial(self, scene, law: str, params=None, timeout: float = 10.0, c_tau: float = 0.2) -> bool:
+        """A trial over ``scene``'s goals (psvf.scenes) with the assistance law ``law`` and its
+        ``params`` run by psvf-fixture: the palm is brought to the scene's start pose, the target set
+        carries the goals and the law; success when the palm reaches an object (``self.reached``)."""
+        if not self.wait_for_pose():
+            raise RuntimeError("lcm backend: no palm pose on WAM_PALM (is the runtime running?)")
+        self._scene = None
+        self._timeout = float(timeout)
+        self._state = TIMEOUT
+        tid = self.trial_id
+        p0, q0 = scene.start_pose
+        if not self.move_to(p0, q0, 900000 + tid):
+            return False
+        self._trial_id = int(tid)
+        self.intents = []
+        self.reached = -1
+        self._set_targets(tid, [], [], c_tau, scene.goals(), law, params)
+        self._phi[:] = 0
+        self._v[:] = 0
+        self._success_time = float("nan")
+        self._scene = scene
+        self._t0 = self._t_tick = time.monotonic()
+        self.reached = scene.reached(self._p, self._q)
+        self._state = SUCCESS if self.reached >= 0 else RUNNING
         self._event(self.t.trial_event_t.START)
         return True
 

@@ -15,6 +15,7 @@
 #include "psvf_lcm/estop_t.hpp"
 #include "psvf_lcm/fixture_vectors_t.hpp"
 #include "psvf_lcm/gamepad_t.hpp"
+#include "psvf_lcm/intent_t.hpp"
 #include "psvf_lcm/joint_command_t.hpp"
 #include "psvf_lcm/joint_state_t.hpp"
 #include "psvf_lcm/pose_t.hpp"
@@ -33,6 +34,7 @@ inline constexpr const char* kTargetSet = "PSVF_TARGET_SET";     ///< psvf_lcm::
 inline constexpr const char* kFixture = "PSVF_FIXTURE";          ///< psvf_lcm::fixture_vectors_t
 inline constexpr const char* kTrial = "PSVF_TRIAL";              ///< psvf_lcm::trial_event_t
 inline constexpr const char* kEstop = "PSVF_ESTOP";              ///< psvf_lcm::estop_t
+inline constexpr const char* kIntent = "PSVF_INTENT";            ///< psvf_lcm::intent_t, goal posterior and law used
 inline constexpr const char* kWamState = "WAM_STATE";            ///< psvf_lcm::joint_state_t
 inline constexpr const char* kWamCommand = "WAM_COMMAND";        ///< psvf_lcm::joint_command_t
 inline constexpr const char* kWamPalm = "WAM_PALM";              ///< psvf_lcm::pose_t, measured palm pose
@@ -100,6 +102,7 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::twist_cmd_t>();
 template <> const std::vector<int>& wire_lengths<psvf_lcm::pose_t>();
 template <> const std::vector<int>& wire_lengths<psvf_lcm::trial_event_t>();
 template <> const std::vector<int>& wire_lengths<psvf_lcm::estop_t>();
+template <> const std::vector<int>& wire_lengths<psvf_lcm::intent_t>();
 
 /// Decodes the encoded message `data` (`size` bytes) into `out` with the length guard and exceptions caught.
 template <class T>

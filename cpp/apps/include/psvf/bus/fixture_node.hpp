@@ -4,13 +4,16 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "psvf/bus/bus.hpp"
 #include "psvf/bus/loop_stats.hpp"
 #include "psvf/bus/validate.hpp"
+#include "psvf/assist/assist_law.hpp"
 #include "psvf/core/positive_span_fixture.hpp"
+#include "psvf/intent/goal_posterior.hpp"
 #include "psvf/hal/corner_mapping.hpp"
 
 namespace psvf::bus {
@@ -30,7 +33,9 @@ struct FixtureOptions {
 /// The Positive-Span Virtual Fixture as a process: every `period` it maps the latest gamepad
 /// sample to φ (CornerMapping), builds δ* from the latest palm pose and the trial's target set
 /// (toward_points / toward_orientations, or toward_poses), filters, and publishes the twist
-/// and the fixture vectors used.
+/// and the fixture vectors used. A target set that names an assistance law (law, the scene's goals,
+/// parameters) switches the trial to that law: each tick then updates the goal posterior at the
+/// palm pose, runs the law and publishes intent_t (posterior, most likely goal, confidence, α or c_τ).
 class FixtureNode {
  public:
   FixtureNode(Bus& bus, hal::CornerMapping mapping, FixtureOptions options);
@@ -39,12 +44,19 @@ class FixtureNode {
   void request_stop() noexcept { stop_ = true; }
   /// One input tick (exposed for tests). Returns false when no twist was published.
   bool tick();
+  /// The law of the current trial (null: the PSVF of the target set's points/orientations).
+  const assist::AssistLaw* law() const noexcept { return law_.get(); }
+  /// The goal posterior of the current trial (null without a law).
+  const intent::GoalPosterior* posterior() const noexcept { return posterior_.get(); }
 
  private:
   Reject on_gamepad(const psvf_lcm::gamepad_t& m, int64_t recv_utime);
   Reject on_palm(const psvf_lcm::pose_t& m, int64_t recv_utime);
   Reject on_target_set(const psvf_lcm::target_set_t& m, int64_t recv_utime);
   Reject on_trial(const psvf_lcm::trial_event_t& m, int64_t recv_utime);
+  /// Builds the law and posterior of a target set that names a law (kept when it is a repeat).
+  Reject set_law(const psvf_lcm::target_set_t& m);
+  void publish_intent(int64_t utime, int64_t twist_seq, Status st);
   Bus& bus_;
   hal::CornerMapping mapping_;
   FixtureOptions opt_;
@@ -66,6 +78,10 @@ class FixtureNode {
   int64_t seq_ = 0;
   psvf_lcm::fixture_vectors_t fv_;
   std::vector<std::string> faults_;
+  std::unique_ptr<assist::AssistLaw> law_;
+  std::unique_ptr<intent::GoalPosterior> posterior_;
+  psvf_lcm::target_set_t law_source_;  // the target set the law was built from (goals, law, params)
+  psvf_lcm::intent_t intent_;
   std::atomic<bool> stop_{false};
 };
 
