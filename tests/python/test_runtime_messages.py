@@ -10,7 +10,7 @@ from psvf.runtime import messages, paths
 
 
 def test_every_type_has_a_utime_and_round_trips():
-    assert len(messages.TYPES) == 10
+    assert len(messages.TYPES) == 11
     for cls in messages.TYPES:
         m = cls()
         assert "utime" in cls.__slots__ and cls.__slots__[0] == "utime", cls

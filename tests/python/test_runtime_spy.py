@@ -44,6 +44,9 @@ def sample(cls):
         m.event, m.c_tau = 1, [0.2] * 6
     elif cls is psvf_lcm.estop_t:
         m.source = "test"
+    elif cls is psvf_lcm.intent_t:
+        m.num_goals, m.posterior, m.most_likely, m.confidence = 2, [0.3, 0.7], 1, 0.7
+        m.law, m.alpha, m.c_tau, m.goal = "psvf_goal", -1.0, 0.55, 1
     return m.encode()
 
 

@@ -103,7 +103,8 @@ def test_whole_system_moves_along_the_fixture_direction_and_logs_every_channel(t
     by_channel = {}
     for ev in events:
         by_channel.setdefault(ev.channel, []).append(ev)
-    expected = set(messages.CHANNELS) | {messages.status_channel(p) for p in PROCESSES}
+    # PSVF_INTENT is published only while an assistance law runs (tests/python/test_assist_lcm.py)
+    expected = (set(messages.CHANNELS) - {"PSVF_INTENT"}) | {messages.status_channel(p) for p in PROCESSES}
     assert expected <= set(by_channel), f"missing: {sorted(expected - set(by_channel))}"
     for ch, evs in by_channel.items():
         if ch in messages.CHANNELS:
