@@ -133,3 +133,18 @@ def test_bad_poses_are_refused():
         post.reset([0, 0, 0], [0, 0, 0, 0])
     with pytest.raises(TypeError, match="p: expected an array of real numbers"):
         post.update(["a", "b", "c"], [0, 0, 0, 1])
+
+
+def test_distance_is_exact_for_nearly_equal_orientations():
+    # poses at one position whose orientations differ by micro-radians: the nearest by angle must win
+    rng = np.random.default_rng(4)
+    base = Rotation.random(random_state=5)
+    angles = rng.permutation(np.linspace(1e-7, 4e-6, 30))
+    axes = rng.normal(size=(30, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    quats = (Rotation.from_rotvec(axes * angles[:, None]) * base).as_quat()
+    goals = [(np.zeros((30, 3)), quats)]
+    post = GoalPosterior(goals, rot_scale=0.3)
+    d = post.distances([0, 0, 0], base.as_quat())[0]
+    assert d == pytest.approx(ref_distance(np.zeros(3), base.as_quat(), *goals[0], 0.3), abs=1e-15)
+    assert d == pytest.approx(0.3 * angles.min(), rel=1e-6)

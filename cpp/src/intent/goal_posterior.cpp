@@ -1,5 +1,6 @@
 #include "psvf/intent/goal_posterior.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -64,8 +65,14 @@ void GoalPosterior::distances(const Eigen::Vector3d& p, const Eigen::Quaterniond
     int arg = 0;
     const int b = goals_.begin(g), e = b + goals_.count(g);
     for (int i = b; i < e; ++i) {
-      const double dp = (pos.col(i) - p).norm();
-      if (!(dp < best)) continue;  // the rotation term is ≥ 0: this pose cannot be nearer
+      const double dp2 = (pos.col(i) - p).squaredNorm();
+      if (!(dp2 < best * best)) continue;  // the rotation term is ≥ 0: this pose cannot be nearer
+      const double dp = std::sqrt(dp2);
+      // Cheap lower bound first: angle = 2 asin(s) ≥ 2 s with s = sin(angle/2) = √(1 − (q·q_i)²);
+      // the margin covers the rounding of 1 − c² (≤ ~1e-8 in s).
+      const double c = std::abs(quat.col(i).dot(q.coeffs()));
+      const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+      if (!(dp + rs * (2.0 * s - 1e-7) < best)) continue;
       // total angle of q_i ⊗ q⁻¹: 2 atan2(‖vec‖, |w|)
       const Eigen::Quaterniond qi(quat(3, i), quat(0, i), quat(1, i), quat(2, i));
       const Eigen::Quaterniond d = qi * q.conjugate();
