@@ -19,7 +19,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ._checks import number, quat, shaped
+from ._checks import did_you_mean, number, quat, shaped
 from .intent import GoalPosterior
 
 __all__ = ["LAW_NAMES", "make_law", "law_defaults", "law_from_toml", "Law", "confidence_c_tau",
@@ -111,10 +111,8 @@ def make_law(name: str, params: Mapping | None = None, goals=None, posterior: Go
     if not isinstance(name, str):
         raise TypeError(f"name: expected a law name (str), got {type(name).__name__}")
     if name not in LAW_NAMES:
-        import difflib
-        close = difflib.get_close_matches(name, LAW_NAMES, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"name: unknown assistance law {name!r}{hint}; known: {', '.join(LAW_NAMES)}")
+        raise ValueError(f"name: unknown assistance law {name!r}{did_you_mean(name, LAW_NAMES)}; "
+                         f"known: {', '.join(LAW_NAMES)}")
     p = _params(params)
     if posterior is None:
         if goals is None:

@@ -19,7 +19,6 @@ errors naming the file and the key.
 """
 from __future__ import annotations
 
-import difflib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ._checks import did_you_mean
 from ._resources import shipped_file
 
 __all__ = ["Scene", "SceneObject", "Region", "load", "names", "SceneError"]
@@ -154,9 +154,7 @@ class _Checker:
     def keys(self, table: dict, allowed, where: str, required=()):
         for k in table:
             if k not in allowed:
-                close = difflib.get_close_matches(k, list(allowed), n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
-                self.fail(f"{where}.{k}" if where else k, f"unknown key{hint}")
+                self.fail(f"{where}.{k}" if where else k, f"unknown key{did_you_mean(k, allowed)}")
         for k in required:
             if k not in table:
                 self.fail(f"{where}.{k}", "missing")
@@ -302,9 +300,8 @@ def _resolve(name_or_path) -> Path:
     if not isinstance(name_or_path, str):
         raise TypeError(f"name_or_path: expected a scene name or a path, got {type(name_or_path).__name__}")
     if name_or_path not in _SHIPPED:
-        close = difflib.get_close_matches(name_or_path, _SHIPPED, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise SceneError(f"scene {name_or_path!r}: not a shipped scene{hint}; shipped: {', '.join(_SHIPPED)}")
+        raise SceneError(f"scene {name_or_path!r}: not a shipped scene{did_you_mean(name_or_path, _SHIPPED)}; "
+                         f"shipped: {', '.join(_SHIPPED)}")
     return shipped_file(f"configs/scenes/{name_or_path}.toml")
 
 

@@ -67,6 +67,18 @@ Reject validate(const psvf_lcm::pose_t& m, double max_distance) noexcept {
   return Reject::kNone;
 }
 
+namespace {
+// Rows of points (3 finite entries) or of quaternions (4 finite entries, unit length).
+Reject rows_ok(const std::vector<std::vector<double>>& rows, bool quaternions) noexcept {
+  for (const auto& r : rows) {
+    if (r.size() != (quaternions ? 4u : 3u)) return Reject::kOutOfRange;
+    if (!all_finite(r)) return Reject::kNonFinite;
+    if (quaternions && !unit_quat(r.data())) return Reject::kOutOfRange;
+  }
+  return Reject::kNone;
+}
+}  // namespace
+
 Reject validate(const psvf_lcm::target_set_t& m, int max_points, int max_orientations) noexcept {
   if (m.num_points < 0 || m.num_points > max_points || m.num_orientations < 0 ||
       m.num_orientations > max_orientations || m.points.size() != static_cast<std::size_t>(m.num_points) ||
@@ -77,15 +89,8 @@ Reject validate(const psvf_lcm::target_set_t& m, int max_points, int max_orienta
     if (c < 0.0 || c > 1.0) return Reject::kOutOfRange;
   if (m.method != psvf_lcm::fixture_vectors_t::METHOD_GREEDY && m.method != psvf_lcm::fixture_vectors_t::METHOD_CONE)
     return Reject::kOutOfRange;
-  for (const auto& p : m.points) {
-    if (p.size() != 3) return Reject::kOutOfRange;
-    if (!all_finite(p)) return Reject::kNonFinite;
-  }
-  for (const auto& q : m.orientations) {
-    if (q.size() != 4) return Reject::kOutOfRange;
-    if (!all_finite(q)) return Reject::kNonFinite;
-    if (!unit_quat(q.data())) return Reject::kOutOfRange;
-  }
+  if (Reject r = rows_ok(m.points, false); r != Reject::kNone) return r;
+  if (Reject r = rows_ok(m.orientations, true); r != Reject::kNone) return r;
   // the scene's goals and the law's parameters
   if (m.num_goals < 0 || m.num_goal_poses < 0 || m.num_params < 0 ||
       m.goal_sizes.size() != static_cast<std::size_t>(m.num_goals) ||
@@ -101,15 +106,8 @@ Reject validate(const psvf_lcm::target_set_t& m, int max_points, int max_orienta
     total += k;
   }
   if (total != m.num_goal_poses) return Reject::kOutOfRange;
-  for (const auto& p : m.goal_positions) {
-    if (p.size() != 3) return Reject::kOutOfRange;
-    if (!all_finite(p)) return Reject::kNonFinite;
-  }
-  for (const auto& q : m.goal_orientations) {
-    if (q.size() != 4) return Reject::kOutOfRange;
-    if (!all_finite(q)) return Reject::kNonFinite;
-    if (!unit_quat(q.data())) return Reject::kOutOfRange;
-  }
+  if (Reject r = rows_ok(m.goal_positions, false); r != Reject::kNone) return r;
+  if (Reject r = rows_ok(m.goal_orientations, true); r != Reject::kNone) return r;
   if (!all_finite(m.param_values)) return Reject::kNonFinite;
   return Reject::kNone;
 }

@@ -73,6 +73,13 @@ bool TeleopPipeline::begin_trial(const Eigen::Vector3d& start_p, const Eigen::Qu
   target_q_ = target_q.normalized();
   radius_ = region_radius;
   angle_ = region_angle;
+  if (!start(start_p, start_q, timeout)) return false;
+  state_ = inside(plant_->position(), plant_->orientation()) ? TrialState::kSuccess : TrialState::kRunning;
+  if (state_ == TrialState::kSuccess) success_time_ = 0.0;
+  return true;
+}
+
+bool TeleopPipeline::start(const Eigen::Vector3d& start_p, const Eigen::Quaterniond& start_q, double timeout) {
   timeout_ = timeout;
   ticks_ = 0;
   success_time_ = std::numeric_limits<double>::quiet_NaN();
@@ -83,8 +90,6 @@ bool TeleopPipeline::begin_trial(const Eigen::Vector3d& start_p, const Eigen::Qu
     state_ = TrialState::kTimeout;
     return false;
   }
-  state_ = inside(plant_->position(), plant_->orientation()) ? TrialState::kSuccess : TrialState::kRunning;
-  if (state_ == TrialState::kSuccess) success_time_ = 0.0;
   return true;
 }
 
@@ -121,17 +126,8 @@ bool TeleopPipeline::begin_assisted_trial(const Eigen::Vector3d& start_p, const 
   m_ = 0;
   radius_ = -1.0;  // no begin_trial region
   angle_ = -1.0;
-  timeout_ = timeout;
-  ticks_ = 0;
   reached_goal_ = -1;
-  success_time_ = std::numeric_limits<double>::quiet_NaN();
-  phi_.setZero();
-  v_.setZero();
-  status_ = Status::kOk;
-  if (!plant_->move_to(start_p, start_q.normalized())) {
-    state_ = TrialState::kTimeout;
-    return false;
-  }
+  if (!start(start_p, start_q, timeout)) return false;
   posterior_->reset(plant_->position(), plant_->orientation());
   reached_goal_ = goal_reached(plant_->position(), plant_->orientation());
   state_ = reached_goal_ >= 0 ? TrialState::kSuccess : TrialState::kRunning;

@@ -107,6 +107,7 @@ class TeleopPipeline {
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   TrialState assisted_step(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) noexcept;
   TrialState run_ticks() noexcept;
+  bool start(const Eigen::Vector3d& start_p, const Eigen::Quaterniond& start_q, double timeout);  // clock, plant
   std::unique_ptr<PalmPlant> plant_;
   Eigen::Matrix<double, 6, 6> input_map_;
   double dt_;
