@@ -14,9 +14,12 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("scene", help="scenes: tables with objects and their grasp targets",
                               description="Lists the shipped scenes or draws one.")
     sub = p.add_subparsers(dest="scene_command", metavar="SUBCOMMAND")
-    ls = sub.add_parser("list", help="names of the shipped scenes")
+    ls = sub.add_parser("list", help="names of the shipped scenes",
+                        description="Prints each shipped scene with its objects and description.")
     ls.set_defaults(func=_list)
-    show = sub.add_parser("show", help="draw a scene (3-D view and top view) to a PNG")
+    show = sub.add_parser("show", help="draw a scene (3-D view and top view) to a PNG",
+                          description="Draws a scene's table, objects, grasp poses (with palm normals), target "
+                                      "regions and the palm start pose, in 3-D and from the top, to a PNG.")
     show.add_argument("name", help="shipped scene name (psvf scene list) or path to a scene TOML")
     show.add_argument("--out", required=True, help="output image (PNG)")
     show.add_argument("--debug", action="store_true", help="show the traceback of an error")

@@ -1,5 +1,6 @@
 """Scenes: the shipped ones load with the geometry they promise, bad files fail naming the key,
 both install layouts find them, and ``psvf scene show`` draws them."""
+import os
 import shutil
 import subprocess
 import sys
@@ -125,7 +126,11 @@ def test_installed_layout_finds_scenes_in_package_share(tmp_path):
             s = scenes.load(n)
             print(s.path, len(s.objects))
     """)
-    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env={"PYTHONPATH": str(site)},
+    # -S: no site hooks (the editable install's finder would find the source tree); numpy and scipy
+    # from their own directory
+    deps = Path(np.__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-S", "-c", code], cwd=tmp_path,
+                         env={"PYTHONPATH": os.pathsep.join([str(site), str(deps)])},
                          capture_output=True, text=True, check=True).stdout.split("\n")
     for line, n in zip(out, scenes.names()):
         path, count = line.split()
