@@ -64,9 +64,3 @@ def goal_list(goals, name: str = "goals") -> tuple[list[np.ndarray], list[np.nda
         qs.append(q)
     return ps, qs
 
-
-def did_you_mean(word: str, choices) -> str:
-    """" (did you mean 'x'?)" for the closest of ``choices``, or ""."""
-    import difflib
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""

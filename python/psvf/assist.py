@@ -19,7 +19,8 @@ from typing import Mapping
 
 import numpy as np
 
-from ._checks import did_you_mean, number, quat, shaped
+from ._checks import number, quat, shaped
+from ._schema import did_you_mean
 from .intent import GoalPosterior
 
 __all__ = ["LAW_NAMES", "make_law", "law_defaults", "law_from_toml", "Law", "confidence_c_tau",

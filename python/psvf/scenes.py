@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ._checks import did_you_mean
+from ._schema import did_you_mean
 from ._resources import shipped_file
 
 __all__ = ["Scene", "SceneObject", "Region", "load", "names", "SceneError"]
