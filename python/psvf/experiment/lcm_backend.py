@@ -342,7 +342,9 @@ class RestartWatch:
     def __init__(self, launcher, url: str):
         from psvf.runtime import paths
         self.launcher = launcher
-        self.argv = {p.name: [str(paths.find_binary(p.binary)), "--lcm-url", url, *p.args]
+        # the launcher's own command line for each process when it has one (it adds e.g. the e-stop key)
+        self.argv = {p.name: (launcher._argv(p) if hasattr(launcher, "_argv")
+                              else [str(paths.find_binary(p.binary)), "--lcm-url", url, *p.args])
                      for p in launcher.config.processes}
         self.restarts: dict[str, int] = {}
 
