@@ -1,0 +1,247 @@
+"""One arena trial: ``run_trial(spec) -> row``, a pure function of its spec.
+
+A trial: the user intends one object of the scene (``intended_object``: balanced over the
+objects, drawn from the seed, never shown to the law), starts from the scene's start pose, and
+every input period (30 ms)
+
+1. the user observes the palm pose and produces its command φ (``psvf.arena.users``);
+2. the goal posterior is updated with the palm pose (``psvf.intent.GoalPosterior``);
+3. the law maps (φ, palm pose, posterior) to the twist v (``psvf.assist.make_law``);
+4. the plant executes v for the period's control ticks (the in-process C++ pipeline
+   ``psvf._core.TeleopPipeline``: the simulated WAM through its Cartesian velocity controller,
+   or the kinematic palm);
+
+until the palm pose is a success for some object of the scene (``Scene.reached``, tested at
+the end of every period: success, correct or wrong object) or the timeout.
+
+Paired design. Everything random in a trial comes from ``numpy.random.SeedSequence`` streams
+keyed by (seed, scene, user, subject, trial, stream) and never by the law: the intended object,
+the subject's parameters, the BMI population and its calibrated decoder, the motor noise and the
+spikes are the same for every law, so two laws differ in a trial only through what the law does.
+(Once the palm paths part, the same random numbers meet different states: the pairing fixes the
+noise, not the outcome.)
+
+No wall-clock value enters a row: the same spec gives the same row, bit for bit, in any process.
+"""
+from __future__ import annotations
+
+import functools
+import json
+import zlib
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from psvf import scoring
+from psvf.arena import users as users_mod
+from psvf.subjects import make_subjects
+
+__all__ = ["TrialSpec", "KEY", "METRICS", "COLUMNS", "run_trial", "run_trial_samples", "intended_object",
+           "stream", "run_batch"]
+
+#: Columns that identify a trial.
+KEY = ("scene", "user", "subject", "trial", "seed", "law")
+#: Per-trial metrics (defined in docs/arena.md).
+METRICS = ("success", "correct_object", "wrong_object", "time_to_success", "path_length", "trans_dev",
+           "rot_dev", "agency", "disagreement", "override")
+#: Every column of a row, in CSV order.
+COLUMNS = (*KEY, "intended", "reached", *METRICS)
+
+PLANTS = {"wam": "wam", "palm": "kinematic"}
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """Everything one trial depends on. ``config`` is the arena config (a dict, not mutated);
+    ``record`` asks for the per-period samples too (``run_trial_samples``)."""
+    scene: str
+    user: str
+    subject: int            # 1-based
+    trial: int              # 1-based
+    seed: int
+    law: str
+    subjects: int           # subjects of the sweep (the skills are spread over them)
+    config: Mapping[str, Any] = field(compare=False, repr=False)
+    record: bool = False
+
+    @property
+    def key(self) -> tuple:
+        return (self.scene, self.user, self.subject, self.trial, self.seed, self.law)
+
+
+def _crc(name: str) -> int:
+    return zlib.crc32(name.encode())
+
+
+def stream(seed: int, *parts) -> np.random.Generator:
+    """An RNG keyed by the seed and the parts (ints or names); never by the law."""
+    keys = [int(seed)] + [(_crc(p) if isinstance(p, str) else int(p)) for p in parts]
+    return np.random.default_rng(np.random.SeedSequence(keys))
+
+
+def intended_object(seed: int, scene: str, subject: int, trial: int, n_objects: int) -> int:
+    """The object the user intends on ``trial``: the trials of a (scene, subject, seed) walk
+    through concatenated random permutations of the objects, so they are balanced over objects."""
+    rng = stream(seed, scene, subject, 0x1D)
+    block = (trial - 1) // n_objects
+    perms = [rng.permutation(n_objects) for _ in range(block + 1)]
+    return int(perms[block][(trial - 1) % n_objects])
+
+
+# ---------------------------------------------------------------- per-process caches (pure: keyed by all inputs)
+
+@functools.lru_cache(maxsize=16)
+def _scene(name: str):
+    from psvf import scenes
+    return scenes.load(name)
+
+
+@functools.lru_cache(maxsize=8)
+def _pipeline(plant: str, input_period: float, control_rate: int):
+    from psvf import _core
+    return _core.TeleopPipeline(PLANTS[plant], np.asfortranarray(np.eye(6)), input_period, control_rate, "greedy")
+
+
+@functools.lru_cache(maxsize=8)
+def _subjects(n: int, seed: int):
+    return make_subjects(n, seed)
+
+
+@functools.lru_cache(maxsize=64)
+def _bmi_model(cfg_json: str, n: int, seed: int, subject: int):
+    cfg = json.loads(cfg_json)
+    params = _subjects(n, seed)[subject - 1]
+    return users_mod.bmi_model(cfg, params, stream(seed, "bmi-population", subject))
+
+
+def _cfg_json(cfg: Mapping) -> str:
+    return json.dumps({k: cfg[k] for k in ("users", "input", "timing")}, sort_keys=True)
+
+
+def _input_map(cfg: Mapping) -> np.ndarray:
+    from psvf.experiment.protocol import input_map
+    return input_map(cfg)
+
+
+def _law(spec: TrialSpec, goals):
+    from psvf import assist
+    params = dict(spec.config.get("laws", {}).get(spec.law, {}))
+    return assist.make_law(spec.law, params or None, goals=goals)
+
+
+def _posterior(cfg: Mapping, scene):
+    from psvf import intent
+    pc = cfg["posterior"]
+    return intent.GoalPosterior(scene.goals(), beta=float(pc["beta"]), gamma=float(pc["gamma"]),
+                                rot_scale=float(scene.rot_scale))
+
+
+def _diag(law, name: str) -> float:
+    x = getattr(law, name, None)
+    if x is None:
+        return float("nan")
+    x = np.asarray(x, float)
+    return float(x.mean()) if x.size else float("nan")
+
+
+def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | None]:
+    """Runs the trial; returns its row and, when ``spec.record``, the samples: per input period
+    ``time`` (T,), ``position`` (T, 3), ``quat`` (T, 4), ``phi`` (T, 6), ``v`` (T, 6),
+    ``posterior`` (T, G), ``alpha`` (T,), ``c_tau`` (T,) (the state at the period's start, the
+    command of that period); ``intended`` and ``reached`` scalars."""
+    cfg = spec.config
+    t = cfg["timing"]
+    scene = _scene(spec.scene)
+    goals = scene.goals()
+    n_obj = len(scene.objects)
+    intended = intended_object(spec.seed, spec.scene, spec.subject, spec.trial, n_obj)
+    p0, q0 = (np.asarray(x, float) for x in scene.start_pose)
+    aim = users_mod.aim_pose(scene.objects[intended], p0, q0, float(scene.rot_scale))
+    params = _subjects(spec.subjects, spec.seed)[spec.subject - 1]
+    rngs = {"noise": stream(spec.seed, spec.scene, spec.user, spec.subject, spec.trial, 1),
+            "decoder": stream(spec.seed, spec.scene, spec.user, spec.subject, spec.trial, 2)}
+    model = _bmi_model(_cfg_json(cfg), spec.subjects, spec.seed, spec.subject) if spec.user == "bmi" else None
+    user = users_mod.make_user(spec.user, params, cfg, _input_map(cfg),
+                               int(cfg["users"]["practice_trial"]) + spec.trial - 1, aim, rngs, model)
+    law = _law(spec, goals)
+    post = _posterior(cfg, scene)
+
+    plant = _pipeline(cfg["sweep"]["plant"], float(t["input_period"]), int(t["control_rate"]))
+    ok = plant.begin_trial(p0, q0, aim[0], aim[1], aim[0][None], aim[1][None], np.ones(6),
+                           float(t["timeout"]), -1.0, -1.0)
+    if not ok:
+        raise RuntimeError(f"{spec.key}: the plant cannot reach the scene's start pose")
+    post.reset(p0, q0)
+    rec = {k: [] for k in ("time", "position", "quat", "phi", "v", "posterior", "alpha", "c_tau")}
+    reached, t_success = scene.reached(p0, q0), float("nan")
+    p, q = p0, q0
+    state = 0
+    while reached < 0 and state == 0:
+        phi = np.asarray(user(p, q), float)
+        probs = post.update(p, q)
+        v = np.asarray(law.step(phi, p, q, post), float)
+        rec["time"].append(plant.time)
+        rec["position"].append(p)
+        rec["quat"].append(q)
+        rec["phi"].append(phi)
+        rec["v"].append(v)
+        if spec.record:
+            rec["posterior"].append(np.array(probs, float))
+            rec["alpha"].append(_diag(law, "alpha"))
+            rec["c_tau"].append(_diag(law, "c_tau"))
+        state = plant.step(v)
+        p, q = plant.position, plant.quat
+        reached = scene.reached(p, q)
+        if reached >= 0:
+            t_success = float(plant.time)
+    rec["position"].append(p)
+    rec["quat"].append(q)
+    row = _row(spec, intended, reached, t_success, rec, p0, q0, aim)
+    if not spec.record:
+        return row, None
+    samples = {k: np.asarray(v, float) for k, v in rec.items()}
+    samples["intended"] = np.asarray(intended)
+    samples["reached"] = np.asarray(reached)
+    return row, samples
+
+
+def run_trial(spec: TrialSpec) -> dict:
+    """The row of one trial (``COLUMNS``)."""
+    return run_trial_samples(spec)[0]
+
+
+def run_batch(specs) -> list[tuple[dict, dict | None]]:
+    """Runs specs in order (the executors' unit of work)."""
+    return [run_trial_samples(s) for s in specs]
+
+
+def _row(spec, intended, reached, t_success, rec, p0, q0, aim) -> dict:
+    pos, quat = np.asarray(rec["position"]), np.asarray(rec["quat"])
+    phi = np.asarray(rec["phi"]).reshape(-1, 6)
+    v = np.asarray(rec["v"]).reshape(-1, 6)
+    success = reached >= 0
+    row = {"scene": spec.scene, "user": spec.user, "subject": spec.subject, "trial": spec.trial,
+           "seed": spec.seed, "law": spec.law, "intended": intended, "reached": int(reached),
+           "success": int(success), "correct_object": int(reached == intended),
+           "wrong_object": int(success and reached != intended),
+           "time_to_success": t_success if success else float("nan"),
+           "path_length": float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum()),
+           "trans_dev": scoring.translational_deviation(pos, p0, aim[0]),
+           "rot_dev": scoring.rotational_deviation(quat, q0, aim[1])}
+    row.update(command_metrics(phi, v))
+    return row
+
+
+def command_metrics(phi: np.ndarray, v: np.ndarray) -> dict:
+    """agency, disagreement, override over the periods with ‖φ‖ > 0 (NaN when there are none)."""
+    nphi = np.linalg.norm(phi, axis=1)
+    m = nphi > 0.0
+    if not np.any(m):
+        return {"agency": float("nan"), "disagreement": float("nan"), "override": float("nan")}
+    phi, v, nphi = phi[m], v[m], nphi[m]
+    nv = np.linalg.norm(v, axis=1)
+    dot = np.einsum("ij,ij->i", phi, v)
+    cos = np.divide(dot, nphi * nv, out=np.zeros_like(dot), where=nv > 0.0)
+    return {"agency": float(cos.mean()), "disagreement": float(np.mean(dot < 0.0)),
+            "override": float(np.mean(np.linalg.norm(v - phi, axis=1) / nphi))}
