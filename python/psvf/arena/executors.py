@@ -23,12 +23,9 @@ EXECUTORS = ("local", "ray")
 
 
 def _init_worker() -> None:
+    from psvf.session import worker_dies_with_parent
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:   # die with the parent (Linux)
-        import ctypes
-        ctypes.CDLL("libc.so.6").prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+    worker_dies_with_parent()
 
 
 def _call(args):

@@ -32,15 +32,20 @@ never learns which object that is. The users differ in how that intention become
 Defaults of the population (``configs/arena/default.toml`` ``[users.bmi]``) and where their
 ranges come from:
 
-- ``units = 96``: units decoded. Intracortical BMI studies decode from about 30 to 200 units
-  (Collinger et al., Lancet 2013, two 96-channel arrays; Velliste et al., Nature 2008, 15–50
-  units in monkeys; Wodlinger et al., J. Neural Eng. 2015).
+- ``units = 48``: units decoded. Intracortical BMI studies decode from a few tens to a couple
+  of hundred units (Velliste et al., Nature 2008, monkeys; Collinger et al., Lancet 2013, two
+  96-channel arrays in a person; Wodlinger et al., J. Neural Eng. 2015).
 - ``baseline_hz = [5, 25]``: baseline rates drawn uniformly per unit; motor-cortex units fire at
   a few to a few tens of spikes/s at rest (Georgopoulos et al., J. Neurosci. 1982).
 - ``depth_hz = [5, 20]``: modulation depth drawn uniformly per unit (same source; cosine tuning
   of M1 units, depths of the order of the baseline), scaled by (0.6 + 0.4·skill) so poorer
   subjects have weaker tuning.
 - ``bin = 0.03`` s: the 30 ms bins of the paper's decoder (section III-B).
+- ``tuning_change_deg = 30``: between the calibration block and the trials every preferred
+  direction turns by this angle toward a random perpendicular direction, so the decoder is
+  slightly wrong, as decoders calibrated earlier in a day are (within-day tuning changes:
+  Chestek et al., J. Neural Eng. 2011; Perge et al., J. Neural Eng. 2013). The angle is a
+  modelling choice, not a measured value; 0 gives a perfectly calibrated decoder.
 
 Decoders:
 
@@ -95,6 +100,15 @@ class Population:
         b = rng.uniform(*cfg["baseline_hz"], size=n)
         m = rng.uniform(*cfg["depth_hz"], size=n) * (0.6 + 0.4 * float(skill))
         return cls(b, m, d, float(cfg["bin"]))
+
+    def changed(self, angle: float, rng: np.random.Generator) -> "Population":
+        """The same units after a tuning change: each preferred direction turned by ``angle``
+        [rad] toward a random direction perpendicular to it."""
+        r = rng.standard_normal(self.directions.shape)
+        r -= np.sum(r * self.directions, axis=1, keepdims=True) * self.directions
+        r /= np.linalg.norm(r, axis=1, keepdims=True)
+        d = np.cos(angle) * self.directions + np.sin(angle) * r
+        return Population(self.baseline, self.depth, d, self.bin)
 
     def rates(self, x: np.ndarray) -> np.ndarray:
         """(n,) or (T, n) rates for x (6,) or (T, 6)."""
@@ -223,7 +237,7 @@ def make_user(kind: str, params: SubjectParams, cfg: Mapping, input_map: np.ndar
     if kind == "bmi":
         if bmi_model is None:
             raise ValueError("bmi_model is required for kind 'bmi'")
-        inp = cfg["users"]["speeds"]
+        inp = cfg["input"]
         scale = np.array([inp["max_linear_speed"]] * 3 + [inp["max_angular_speed"]] * 3)
         quiet = dataclasses.replace(params, noise_initial=0.0, noise_final=0.0, mapping_initial=0.0,
                                     mapping_final=0.0)
@@ -233,7 +247,9 @@ def make_user(kind: str, params: SubjectParams, cfg: Mapping, input_map: np.ndar
 
 
 def bmi_model(cfg: Mapping, params: SubjectParams, rng: np.random.Generator):
-    """(Population, calibrated decoder) of one BMI subject, from the subject's own RNG."""
+    """(Population during use, decoder calibrated before the tuning change) of one BMI subject,
+    from the subject's own RNG."""
     bm = cfg["users"]["bmi"]
     pop = Population.draw(bm, params.skill, rng)
-    return pop, calibrate(bm, pop, rng)
+    decoder = calibrate(bm, pop, rng)
+    return pop.changed(np.deg2rad(float(bm["tuning_change_deg"])), rng), decoder
