@@ -124,10 +124,10 @@ def _input_map(cfg: Mapping) -> np.ndarray:
     return input_map(cfg)
 
 
-def _law(spec: TrialSpec, goals):
+def _law(spec: TrialSpec, posterior):
     from psvf import assist
     params = dict(spec.config.get("laws", {}).get(spec.law, {}))
-    return assist.make_law(spec.law, params or None, goals=goals)
+    return assist.make_law(spec.law, params or None, posterior=posterior)
 
 
 def _posterior(cfg: Mapping, scene):
@@ -138,11 +138,9 @@ def _posterior(cfg: Mapping, scene):
 
 
 def _diag(law, name: str) -> float:
-    x = getattr(law, name, None)
-    if x is None:
-        return float("nan")
-    x = np.asarray(x, float)
-    return float(x.mean()) if x.size else float("nan")
+    """The law's α or c_τ of the last step; NaN for a law that has none (it reports −1)."""
+    x = float(getattr(law, name))
+    return x if x >= 0.0 else float("nan")
 
 
 def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | None]:
@@ -153,7 +151,6 @@ def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | No
     cfg = spec.config
     t = cfg["timing"]
     scene = _scene(spec.scene)
-    goals = scene.goals()
     n_obj = len(scene.objects)
     intended = intended_object(spec.seed, spec.scene, spec.subject, spec.trial, n_obj)
     p0, q0 = (np.asarray(x, float) for x in scene.start_pose)
@@ -164,8 +161,8 @@ def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | No
     model = _bmi_model(_cfg_json(cfg), spec.subjects, spec.seed, spec.subject) if spec.user == "bmi" else None
     user = users_mod.make_user(spec.user, params, cfg, _input_map(cfg),
                                int(cfg["users"]["practice_trial"]) + spec.trial - 1, aim, rngs, model)
-    law = _law(spec, goals)
-    post = _posterior(cfg, scene)
+    post = _posterior(cfg, scene)     # one posterior model for every law (same beta, gamma, rot_scale)
+    law = _law(spec, post)
 
     plant = _pipeline(cfg["sweep"]["plant"], float(t["input_period"]), int(t["control_rate"]))
     ok = plant.begin_trial(p0, q0, aim[0], aim[1], aim[0][None], aim[1][None], np.ones(6),
