@@ -7,12 +7,12 @@ every input period (30 ms)
 1. the user observes the palm pose and produces its command φ (``psvf.arena.users``);
 2. the goal posterior is updated with the palm pose (``psvf.intent.GoalPosterior``);
 3. the law maps (φ, palm pose, posterior) to the twist v (``psvf.assist.make_law``);
-4. the plant executes v for the period's control ticks (the in-process C++ pipeline
-   ``psvf._core.TeleopPipeline``: the simulated WAM through its Cartesian velocity controller,
-   or the kinematic palm);
+4. the plant executes v for the period's control ticks;
 
-until the palm pose is a success for some object of the scene (``Scene.reached``, tested at
-the end of every period: success, correct or wrong object) or the timeout.
+until the palm pose is a success for some object of the scene (tested after every control
+tick: success, correct or wrong object) or the timeout. Steps 2–4 run in C++: the in-process
+pipeline ``psvf.sim.ScenePipeline`` runs the law object of ``psvf.assist.make_law`` on the
+simulated WAM through its Cartesian velocity controller, or on the kinematic palm.
 
 Paired design. Everything random in a trial comes from ``numpy.random.SeedSequence`` streams
 keyed by (seed, scene, user, subject, trial, stream) and never by the law: the intended object,
@@ -35,6 +35,7 @@ import numpy as np
 
 from psvf import scoring
 from psvf.arena import users as users_mod
+from psvf.sim import RUNNING
 from psvf.subjects import make_subjects
 
 __all__ = ["TrialSpec", "KEY", "METRICS", "COLUMNS", "run_trial", "run_trial_samples", "intended_object",
@@ -99,8 +100,9 @@ def _scene(name: str):
 
 @functools.lru_cache(maxsize=8)
 def _pipeline(plant: str, input_period: float, control_rate: int):
-    from psvf import _core
-    return _core.TeleopPipeline(PLANTS[plant], np.asfortranarray(np.eye(6)), input_period, control_rate, "greedy")
+    from psvf.sim import ScenePipeline
+    # identity input map: the user's command is the twist φ itself
+    return ScenePipeline(np.eye(6), plant=PLANTS[plant], input_period=input_period, control_rate=control_rate)
 
 
 @functools.lru_cache(maxsize=8)
@@ -137,9 +139,9 @@ def _posterior(cfg: Mapping, scene):
                                 rot_scale=float(scene.rot_scale))
 
 
-def _diag(law, name: str) -> float:
-    """The law's α or c_τ of the last step; NaN for a law that has none (it reports −1)."""
-    x = float(getattr(law, name))
+def _diag(pipe, name: str) -> float:
+    """The law's α or c_τ of the last period; NaN for a law that has none (it reports −1)."""
+    x = float(getattr(pipe, name))
     return x if x >= 0.0 else float("nan")
 
 
@@ -164,36 +166,28 @@ def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | No
     post = _posterior(cfg, scene)     # one posterior model for every law (same beta, gamma, rot_scale)
     law = _law(spec, post)
 
-    plant = _pipeline(cfg["sweep"]["plant"], float(t["input_period"]), int(t["control_rate"]))
-    ok = plant.begin_trial(p0, q0, aim[0], aim[1], aim[0][None], aim[1][None], np.ones(6),
-                           float(t["timeout"]), -1.0, -1.0)
-    if not ok:
+    pipe = _pipeline(cfg["sweep"]["plant"], float(t["input_period"]), int(t["control_rate"]))
+    if not pipe.begin_trial(scene, law, float(t["timeout"])):
         raise RuntimeError(f"{spec.key}: the plant cannot reach the scene's start pose")
-    post.reset(p0, q0)
     rec = {k: [] for k in ("time", "position", "quat", "phi", "v", "posterior", "alpha", "c_tau")}
-    reached, t_success = scene.reached(p0, q0), float("nan")
-    p, q = p0, q0
-    state = 0
-    while reached < 0 and state == 0:
-        phi = np.asarray(user(p, q), float)
-        probs = post.update(p, q)
-        v = np.asarray(law.step(phi, p, q, post), float)
-        rec["time"].append(plant.time)
+    p, q = pipe.position, pipe.quat
+    state = pipe.state
+    while state == RUNNING:
+        rec["time"].append(pipe.time)
         rec["position"].append(p)
         rec["quat"].append(q)
-        rec["phi"].append(phi)
-        rec["v"].append(v)
+        state = pipe.step(user(p, q))
+        rec["phi"].append(pipe.phi)
+        rec["v"].append(pipe.v)
         if spec.record:
-            rec["posterior"].append(np.array(probs, float))
-            rec["alpha"].append(_diag(law, "alpha"))
-            rec["c_tau"].append(_diag(law, "c_tau"))
-        state = plant.step(v)
-        p, q = plant.position, plant.quat
-        reached = scene.reached(p, q)
-        if reached >= 0:
-            t_success = float(plant.time)
+            rec["posterior"].append(np.array(post.probs, float))
+            rec["alpha"].append(_diag(pipe, "alpha"))
+            rec["c_tau"].append(_diag(pipe, "c_tau"))
+        p, q = pipe.position, pipe.quat
     rec["position"].append(p)
     rec["quat"].append(q)
+    reached = int(pipe.reached)
+    t_success = float(pipe.success_time) if reached >= 0 else float("nan")
     row = _row(spec, intended, reached, t_success, rec, p0, q0, aim)
     if not spec.record:
         return row, None
