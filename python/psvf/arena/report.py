@@ -29,6 +29,7 @@ __all__ = ["subject_means", "cell_summary", "paired_tests", "headline", "write_r
 #: metric -> (column title, scale for display, format)
 TABLE_METRICS = {
     "success": ("success", 100.0, "{:.0f} %"),
+    "correct_object": ("correct obj.", 100.0, "{:.0f} %"),
     "wrong_object": ("wrong obj.", 100.0, "{:.0f} %"),
     "time_to_success": ("time [s]", 1.0, "{:.2f}"),
     "trans_dev": ("trans. dev. [cm]", 100.0, "{:.1f}"),
@@ -37,7 +38,7 @@ TABLE_METRICS = {
     "disagreement": ("disagree.", 100.0, "{:.0f} %"),
     "override": ("override", 1.0, "{:.2f}"),
 }
-TESTED = ("success", "time_to_success", "trans_dev", "agency")
+TESTED = ("success", "correct_object", "time_to_success", "trans_dev", "agency")
 REFERENCE = "psvf"
 
 
@@ -114,7 +115,7 @@ def _levels(rows, cfg):
 
 
 def headline(rows: Sequence[Mapping], laws, users,
-             metrics=("success", "wrong_object", "time_to_success", "agency", "disagreement")) -> str:
+             metrics=("success", "correct_object", "wrong_object", "time_to_success", "agency", "disagreement")) -> str:
     """Markdown table law × user kind, pooled over the scenes (subject means over all their trials)."""
     lines = ["| law | user | " + " | ".join(TABLE_METRICS[m][0] for m in metrics) + " |",
              "|---|---|" + "---|" * len(metrics)]
