@@ -59,10 +59,12 @@ class LocalExecutor:
         pool = mp.get_context("fork").Pool(min(self.workers, len(items)), initializer=_init_worker)
         try:
             yield from pool.imap_unordered(_call, [(fn, i, it) for i, it in enumerate(items)], chunksize=1)
-            pool.close()
-        finally:
+        except BaseException:          # interrupted, or the caller stopped early: stop the workers now
             pool.terminate()
             pool.join()
+            raise
+        pool.close()                   # all done: let the workers exit on their own
+        pool.join()
 
     def close(self) -> None:
         pass
