@@ -75,8 +75,10 @@ class Counters {
   std::map<std::string, int64_t> values_;
 };
 
-/// Why a received message was not used (kStale: its utime is too old or in the future).
-enum class Reject { kNone, kTooShort, kBadLengths, kDecode, kNonFinite, kOutOfRange, kStale };
+/// Why a received message was not used (kStale: its utime is too old or in the future, or a
+/// replay; kForeign: from another instance than the one this process locked on to;
+/// kUnauthorized: an e-stop reset without a valid tag).
+enum class Reject { kNone, kTooShort, kBadLengths, kDecode, kNonFinite, kOutOfRange, kStale, kForeign, kUnauthorized };
 const char* to_string(Reject r) noexcept;
 
 /// Checks the array lengths of an encoded psvf_lcm message before it is decoded: every
@@ -117,6 +119,18 @@ Reject safe_decode(const void* data, int size, T& out) noexcept {
   return Reject::kNone;
 }
 
+/// The bus when nothing names one: UDP multicast that stays on this host.
+inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
+
+/// The one rule by which every psvf binary picks the bus: `url` (the `--lcm-url` option) when
+/// not empty, else `$LCM_DEFAULT_URL`, else the deprecated `$PSVF_LCM_URL` (with a warning on
+/// stderr), else kDefaultLcmUrl. (The Python side: psvf._schema.resolve_lcm_url.)
+std::string resolve_lcm_url(const std::string& url);
+
+/// Throws std::invalid_argument if the udpm URL `url` has a ttl above 255, or above 1 (traffic
+/// that crosses routers) without `allow_routed_ttl` (the `--allow-routed-ttl` option).
+void check_lcm_ttl(const std::string& url, bool allow_routed_ttl);
+
 /// An LCM connection with guarded, counted subscriptions.
 ///
 /// Handlers run in the thread that calls handle_until()/handle_for(). A message that
@@ -126,9 +140,10 @@ class Bus {
  public:
   /// Messages LCM queues per subscription before it drops the oldest (LCM's default is 30).
   static constexpr int kQueueCapacity = 256;
-  /// \param[in] url  LCM provider URL, e.g. "udpm://239.255.76.67:7667?ttl=0" ("" = LCM default)
-  /// Throws std::runtime_error if LCM cannot be initialised.
-  explicit Bus(const std::string& url);
+  /// \param[in] url  LCM provider URL, e.g. "udpm://239.255.76.67:7667?ttl=0" ("" = resolve_lcm_url's rule)
+  /// \param[in] allow_routed_ttl  accept a udpm ttl above 1 (see check_lcm_ttl)
+  /// Throws std::invalid_argument for a refused ttl, std::runtime_error if LCM cannot be initialised.
+  explicit Bus(const std::string& url, bool allow_routed_ttl = false);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
@@ -190,28 +205,54 @@ class Bus {
   int64_t dropped_ = 0;
 };
 
-/// Builds and publishes a process's heartbeat on PSVF_STATUS_<NAME>.
+/// Builds and publishes a process's heartbeat on PSVF_STATUS_<NAME>, with the instance id and
+/// the singleton roles of this process, and watches every other heartbeat for a second instance
+/// holding one of those roles (the status channel itself is always one).
+///
+/// Of two instances claiming a role, the one that started later (start_utime, then instance id)
+/// is the newcomer: claim() throws in it. The earlier instance counts "singleton.newcomer_refused"
+/// and runs on. Once claimed, a heartbeat that claims to be older is only counted
+/// ("singleton.conflict"): LCM has no authentication, and a datagram must not stop a running node.
 class StatusPublisher {
  public:
   /// \param[in] process  process name, e.g. "psvf-wam-control"; the channel is
   ///                     PSVF_STATUS_ + upper-cased name with '-' → '_'
   /// \param[in] period   seconds between heartbeats
-  StatusPublisher(Bus& bus, std::string process, double period = 0.2);
+  /// \param[in] roles    singleton roles (channels only this instance may publish, e.g. "WAM_STATE")
+  StatusPublisher(Bus& bus, std::string process, double period = 0.2, std::vector<std::string> roles = {});
   /// Publishes if a period has elapsed since the last heartbeat (or `force`).
   /// \param[in] state         psvf_lcm::status_t::STARTING … STOPPING
   /// \param[in] loop_rate_hz  measured main-loop rate, Hz
   /// \param[in] faults        active faults
   void maybe_publish(int8_t state, double loop_rate_hz, const std::vector<std::string>& faults,
                      bool force = false);
+  /// Announces this instance (STARTING heartbeats) and listens for `window` seconds; throws
+  /// std::runtime_error naming the other instance if one already holds a role of ours.
+  /// Call before subscribing anything that acts: only heartbeats are handled meanwhile.
+  void claim(double window = kClaimWindow);
   const std::string& channel() const noexcept { return channel_; }
+  int64_t instance_id() const noexcept { return instance_id_; }
+  int64_t start_utime() const noexcept { return start_utime_; }
+  const std::vector<std::string>& roles() const noexcept { return roles_; }
+  /// Seconds claim() listens by default: three heartbeat periods of the default 0.2 s.
+  static constexpr double kClaimWindow = 0.65;
 
  private:
+  Reject on_status(const psvf_lcm::status_t& s);
   Bus& bus_;
   std::string process_;
   std::string channel_;
   int64_t period_ns_;
   int64_t last_ns_ = 0;
+  std::vector<std::string> roles_;
+  int64_t instance_id_ = 0;
+  int64_t start_utime_ = 0;
+  std::string conflict_;
+  bool claiming_ = false;
 };
+
+/// A random non-zero 64-bit instance id (std::random_device).
+int64_t new_instance_id();
 
 /// Channel name of a process's status heartbeat.
 std::string status_channel(const std::string& process);
@@ -231,14 +272,20 @@ class RateMeter {
 };
 
 /// A preallocated sample buffer with percentiles, for loop timing statistics.
+///
+/// The whole buffer is allocated and written (zeros) at construction, so adding never touches a
+/// fresh page: no page fault in the control loop, and the process's RSS does not creep up by
+/// 8 bytes per sample as the buffer fills (which looked like a leak in long runs).
 class SampleStats {
  public:
-  explicit SampleStats(std::size_t capacity = 0) { samples_.reserve(capacity); }
-  /// Adds a sample (dropped silently once the reserved capacity is full).
+  /// \param[in] capacity  samples kept (8 bytes each, allocated and touched here)
+  explicit SampleStats(std::size_t capacity = 0) : samples_(capacity, 0.0) {}
+  /// Adds a sample (dropped silently once the buffer is full).
   void add(double x) noexcept {
-    if (samples_.size() < samples_.capacity()) samples_.push_back(x);
+    if (n_ < samples_.size()) samples_[n_++] = x;
   }
-  std::size_t size() const noexcept { return samples_.size(); }
+  std::size_t size() const noexcept { return n_; }
+  std::size_t capacity() const noexcept { return samples_.size(); }
   /// The p-th percentile (p in [0, 100]) by linear interpolation; NaN when empty.
   double percentile(double p) const;
   double max() const;
@@ -246,6 +293,7 @@ class SampleStats {
 
  private:
   std::vector<double> samples_;
+  std::size_t n_ = 0;
 };
 
 /// Minimal `--key value` / `--flag` command-line reader for the psvf binaries.
