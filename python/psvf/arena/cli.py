@@ -37,7 +37,7 @@ def register(subparsers) -> None:
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
     rep = sub.add_parser("report", help="write report.md and the figures of a session")
-    rep.add_argument("dir", type=Path)
+    rep.add_argument("dir", type=Path, help="the session directory (as given to run --out)")
     rep.set_defaults(func=_report)
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
 
