@@ -80,6 +80,15 @@ ARMATURE = np.diag(J2MP.T @ np.diag(ROTOR_INERTIA) @ J2MP)
 PALM_OFFSET = 0.08
 HAND_MASS, HAND_R, HAND_H = 1.2, 0.045, 0.10
 
+# Visual geometry (for the view; no effect on kinematics or dynamics): psvf estimates. Every moving link is
+# drawn as capsules (a cylinder with a sphere at each end) along its DH offsets (a_i along x, then d_{i+1}
+# along the next joint axis), with the radius below [m]; the base as a cylinder below the shoulder, the
+# hand as the cylinder above plus three fingers (BH8-280 fingers about 0.14 m long, drawn straight).
+LINK_RADIUS = [0.09, 0.06, 0.045, 0.05, 0.04, 0.045, 0.04]
+BASE_R, BASE_H = 0.10, 0.30
+FINGER = (0.025, 0.02, 0.14)        # box x, y, z [m]
+FINGER_SPREAD = 0.03                # finger root offset from the hand axis [m]
+
 
 def rx(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
@@ -111,6 +120,56 @@ def num(x: float) -> str:
     return repr(float(x)) if abs(x) > 1e-15 else "0"
 
 
+def _align_z(d: np.ndarray) -> np.ndarray:
+    """A rotation taking the z axis to the unit vector d."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, d)
+    s, c = np.linalg.norm(axis), float(z @ d)
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else rx(math.pi)
+    k = axis / s
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * K + (1 - c) * K @ K
+
+
+def visual_cylinder(a, b, radius: float) -> str:
+    """Visual capsule from point a to point b (link frame, m): a cylinder and two end spheres."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    length = float(np.linalg.norm(d))
+    out = ""
+    if length > 1e-9:
+        out += (f'    <visual>\n      {origin((a + b) / 2, _align_z(d / length))}\n'
+                f'      <geometry><cylinder radius="{num(radius)}" length="{num(length)}"/></geometry>\n'
+                '    </visual>\n')
+    for p in (a, b) if length > 1e-9 else (a,):
+        out += visual_sphere(p, radius)
+    return out
+
+
+def visual_sphere(p, radius: float) -> str:
+    return (f'    <visual>\n      {origin(p, np.eye(3))}\n'
+            f'      <geometry><sphere radius="{num(radius)}"/></geometry>\n    </visual>\n')
+
+
+def visual_box(p, size) -> str:
+    return (f'    <visual>\n      {origin(p, np.eye(3))}\n'
+            f'      <geometry><box size="{fmt(size)}"/></geometry>\n    </visual>\n')
+
+
+def link_visuals(i: int) -> str:
+    """Capsules of moving link i (0-based) in its URDF frame: along a_i on x, then to the next joint."""
+    a_i, alpha_i = DH[i][1], DH[i][0] * math.pi
+    d_next = DH[i + 1][2] if i + 1 < 7 else 0.0
+    elbow = np.array([a_i, 0.0, 0.0])
+    nxt = elbow + rx(alpha_i) @ np.array([0.0, 0.0, d_next])
+    r = LINK_RADIUS[i]
+    out = visual_cylinder(np.zeros(3), elbow, r)
+    if np.linalg.norm(nxt - elbow) > 1e-9:
+        out += visual_cylinder(elbow, nxt, r)
+    return out
+
+
 def inertial(mass, com, inertia, R=np.eye(3), p=np.zeros(3)) -> str:
     """Inertial block in the URDF link frame: com = p + R com_dh, inertia rotated as R I R^T."""
     I = R @ np.asarray(inertia, dtype=float) @ R.T
@@ -133,7 +192,9 @@ def main() -> None:
            "     Palm: centre of the palm surface, 0.08 m along the toolplate z axis (BH8-280 palm height);",
            "     hand 1.2 kg, modelled as a solid cylinder. Base frame: DH frame 0, at the shoulder. -->",
            '<robot name="wam7">']
-    out.append(f'  <link name="{LINKS[0]}"/>')
+    out.append(f'  <link name="{LINKS[0]}">\n    <visual>\n      <origin xyz="0 0 {-(BASE_H / 2 + 0.05)!r}" '
+               f'rpy="0 0 0"/>\n      <geometry><cylinder radius="{BASE_R!r}" length="{BASE_H!r}"/></geometry>\n'
+               '    </visual>\n  </link>')
     for i in range(7):
         alpha_prev = DH[i - 1][0] * math.pi if i > 0 else 0.0
         a_prev = DH[i - 1][1] if i > 0 else 0.0
@@ -151,7 +212,7 @@ def main() -> None:
         a_i, alpha_i = DH[i][1], DH[i][0] * math.pi
         out.append(f'  <link name="{LINKS[i+1]}">\n'
                    + inertial(mass, com, inertia, rx(alpha_i), np.array([a_i, 0.0, 0.0]))
-                   + "  </link>")
+                   + link_visuals(i) + "  </link>")
     # toolplate: Tx(a7) Rx(alpha7) then the static toolplate DH transform
     a7, alpha7 = DH[6][1], DH[6][0] * math.pi
     tp = TOOLPLATE
@@ -169,7 +230,11 @@ def main() -> None:
                + inertial(HAND_MASS, (0.0, 0.0, HAND_H / 2), np.diag([ixx, ixx, izz]))
                + f'    <visual>\n      <origin xyz="0 0 {HAND_H/2!r}" rpy="0 0 0"/>\n'
                f'      <geometry><cylinder radius="{HAND_R!r}" length="{HAND_H!r}"/></geometry>\n'
-               '    </visual>\n  </link>')
+               '    </visual>\n'
+               + "".join(visual_box((x, y, HAND_H + FINGER[2] / 2), FINGER)
+                         for x, y in ((FINGER_SPREAD, FINGER_SPREAD), (FINGER_SPREAD, -FINGER_SPREAD),
+                                      (-FINGER_SPREAD, 0.0)))
+               + '  </link>')
     out.append(f'  <joint name="palm_joint" type="fixed">\n    <parent link="bhand"/>\n'
                f'    <child link="palm"/>\n    <origin xyz="0 0 {PALM_OFFSET!r}" rpy="0 0 0"/>\n'
                '  </joint>\n  <link name="palm"/>')

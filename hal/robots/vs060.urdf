@@ -7,9 +7,16 @@
      (reflected rotor inertia, psvf extension attribute of <dynamics>) here are psvf estimates
      (total arm mass about 24 kg plus the target).
      Target: a cylinder (radius 0.03 m, length 0.20 m, 0.4 kg) held on the flange by a 0.05 m stem,
-     its axis along the flange z axis; frame `target` is at the cylinder's centre, z along its axis. -->
+     its axis along the flange z axis; frame `target` is at the cylinder's centre, z along its axis.
+     Visual geometry (for the view; no effect on kinematics or dynamics): cylinders along each link between
+     its joint origins, radii psvf estimates (0.08 m at the base down to 0.035 m at the flange). -->
 <robot name="vs060">
-  <link name="base_link"/>
+  <link name="base_link">
+    <visual>
+      <origin xyz="0 0 0.09075" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.1815"/></geometry>
+    </visual>
+  </link>
   <joint name="joint_1" type="revolute">
     <parent link="base_link"/>
     <child link="J1"/>
@@ -24,6 +31,14 @@
       <mass value="9.0"/>
       <inertia ixx="0.0336" ixy="0" ixz="0" iyy="0.0336" iyz="0" izz="0.0288"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.08175" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.1635"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.1635" rpy="0 0 0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </visual>
   </link>
   <joint name="joint_2" type="revolute">
     <parent link="J1"/>
@@ -39,6 +54,14 @@
       <mass value="7.0"/>
       <inertia ixx="0.0605646" ixy="0" ixz="0" iyy="0.0605646" iyz="0" izz="0.0126"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.1525" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.305"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.305" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </visual>
   </link>
   <joint name="joint_3" type="revolute">
     <parent link="J2"/>
@@ -54,6 +77,10 @@
       <mass value="4.0"/>
       <inertia ixx="0.0110333" ixy="0" ixz="0" iyy="0.0110333" iyz="0" izz="0.005"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.08225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.1645"/></geometry>
+    </visual>
   </link>
   <joint name="joint_4" type="revolute">
     <parent link="J3"/>
@@ -69,6 +96,14 @@
       <mass value="2.5"/>
       <inertia ixx="0.00534896" ixy="0" ixz="0" iyy="0.00534896" iyz="0" izz="0.00253125"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.06775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.1355"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.1355" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </visual>
   </link>
   <joint name="joint_5" type="revolute">
     <parent link="J4"/>
@@ -84,6 +119,10 @@
       <mass value="1.2"/>
       <inertia ixx="0.00097" ixy="0" ixz="0" iyy="0.00097" iyz="0" izz="0.00096"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.035" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.07"/></geometry>
+    </visual>
   </link>
   <joint name="joint_6" type="revolute">
     <parent link="J5"/>
@@ -99,13 +138,22 @@
       <mass value="0.3"/>
       <inertia ixx="7.75e-05" ixy="0" ixz="0" iyy="7.75e-05" iyz="0" izz="0.000135"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.02"/></geometry>
+    </visual>
   </link>
   <joint name="flange_joint" type="fixed">
     <parent link="J6"/>
     <child link="flange"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
-  <link name="flange"/>
+  <link name="flange">
+    <visual>
+      <origin xyz="0 0 0.025" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.05"/></geometry>
+    </visual>
+  </link>
   <joint name="target_joint" type="fixed">
     <parent link="flange"/>
     <child link="target"/>

@@ -10,7 +10,12 @@
      Palm: centre of the palm surface, 0.08 m along the toolplate z axis (BH8-280 palm height);
      hand 1.2 kg, modelled as a solid cylinder. Base frame: DH frame 0, at the shoulder. -->
 <robot name="wam7">
-  <link name="base_link"/>
+  <link name="base_link">
+    <visual>
+      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.1" length="0.3"/></geometry>
+    </visual>
+  </link>
   <joint name="j1" type="revolute">
     <parent link="base_link"/>
     <child link="shoulder_yaw_link"/>
@@ -25,6 +30,10 @@
       <mass value="10.7677"/>
       <inertia ixx="0.13488033" ixy="-0.00012485000000000013" ixz="0.00213041" iyy="0.0904633" iyz="-0.0006855500000000015" izz="0.11328369"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.09"/></geometry>
+    </visual>
   </link>
   <joint name="j2" type="revolute">
     <parent link="shoulder_yaw_link"/>
@@ -40,6 +49,22 @@
       <mass value="3.8749"/>
       <inertia ixx="0.02140958" ixy="-2.4609999999999983e-05" ixz="0.00027172" iyy="0.01558906" iyz="0.0018192" izz="0.01377875"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.275 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.55"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.55 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </visual>
   </link>
   <joint name="j3" type="revolute">
     <parent link="shoulder_pitch_link"/>
@@ -55,6 +80,18 @@
       <mass value="1.8023"/>
       <inertia ixx="0.05911077" ixy="7.379999999999847e-06" ixz="0.00249612" iyy="0.05927043" iyz="1.7670000000003427e-05" izz="0.0032455"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0225 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.045" length="0.045"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0.045 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </visual>
   </link>
   <joint name="j4" type="revolute">
     <parent link="upper_arm_link"/>
@@ -70,6 +107,30 @@
       <mass value="2.17266212"/>
       <inertia ixx="0.01067491" ixy="0.00135557" ixz="4.502999999999992e-05" iyy="0.00282036" iyz="0.00011002000000000047" izz="0.01058659"/>
     </inertial>
+    <visual>
+      <origin xyz="-0.0225 0 0" rpy="0 -1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.05" length="0.045"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="-0.045 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="-0.045 -0.15 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.3"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="-0.045 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="-0.045 -0.3 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </visual>
   </link>
   <joint name="j5" type="revolute">
     <parent link="forearm_link"/>
@@ -85,6 +146,10 @@
       <mass value="0.35655692"/>
       <inertia ixx="0.00037112" ixy="-3.0000000000000004e-08" ixz="8e-08" iyy="0.00038209" iyz="1.613000000000001e-05" izz="0.00019434"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+    </visual>
   </link>
   <joint name="j6" type="revolute">
     <parent link="wrist_yaw_link"/>
@@ -100,6 +165,22 @@
       <mass value="0.40915886"/>
       <inertia ixx="0.00054889" ixy="1.0000000000000001e-07" ixz="1.9e-07" iyy="0.00045133" iyz="4.4299999999999986e-05" izz="0.00023846"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.03045 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.0609"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.0609 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </visual>
   </link>
   <joint name="j7" type="revolute">
     <parent link="wrist_pitch_link"/>
@@ -115,6 +196,10 @@
       <mass value="0.0754827"/>
       <inertia ixx="3.911e-05" ixy="0" ixz="-1.9e-07" iyy="7.614e-05" iyz="0" izz="3.877e-05"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+    </visual>
   </link>
   <joint name="toolplate_joint" type="fixed">
     <parent link="wrist_palm_link"/>
@@ -136,6 +221,18 @@
     <visual>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>
       <geometry><cylinder radius="0.045" length="0.1"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0.03 0.03 0.17" rpy="0 0 0"/>
+      <geometry><box size="0.025 0.02 0.14"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0.03 -0.03 0.17" rpy="0 0 0"/>
+      <geometry><box size="0.025 0.02 0.14"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="-0.03 0 0.17" rpy="0 0 0"/>
+      <geometry><box size="0.025 0.02 0.14"/></geometry>
     </visual>
   </link>
   <joint name="palm_joint" type="fixed">
