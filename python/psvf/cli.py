@@ -15,6 +15,7 @@ _COMMAND_MODULES = {
     "psvf.runtime.cli": "launch, spy, record",
     "psvf.experiment.cli": "experiment run/score/report",
     "psvf.grasp.cli": "grasp-sim",
+    "psvf.view.cli": "view",
 }
 
 

@@ -52,15 +52,19 @@ def _begin(pipeline, spec: protocol.TrialSpec) -> None:
 
 
 def run_trial(pipeline, spec: protocol.TrialSpec, policy: Callable[[np.ndarray, np.ndarray], np.ndarray],
-              on_step: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
+              on_step: Callable[[int], None] | None = None, observer=None) -> dict[str, np.ndarray]:
     """Runs one trial; ``policy(position, quat) -> u (6,)`` is called every input period.
 
     Returns the samples, one row per input period (the state at its start) plus the final
     state: ``time`` (T,), ``position`` (T, 3), ``quat`` (T, 4), ``joint_position`` (T, n),
     ``joint_velocity`` (T, n); and for the period that starts there: the raw ``input`` (T, 6),
     the mapped command ``phi`` (T, 6) and the filtered twist ``v`` (T, 6) (zero in the final
-    row); scalars ``state`` (1 success, 2 timeout) and ``success_time`` [s]."""
+    row); scalars ``state`` (1 success, 2 timeout) and ``success_time`` [s]. ``observer`` (e.g.
+    psvf.view.stream.ExperimentStream) is told ``begin(spec, pipeline)``, ``tick(pipeline)`` after every
+    step and ``end(spec, state, pipeline)``."""
     _begin(pipeline, spec)
+    if observer is not None:
+        observer.begin(spec, pipeline)
     rec = {k: [] for k in ("time", "input", "phi", "v", "position", "quat", "joint_position", "joint_velocity")}
 
     def sample_state():
@@ -78,11 +82,15 @@ def run_trial(pipeline, spec: protocol.TrialSpec, policy: Callable[[np.ndarray, 
         if on_step is not None:
             on_step(k)
         state = pipeline.step(u)
+        if observer is not None:
+            observer.tick(pipeline)
         rec["input"].append(u)
         rec["phi"].append(pipeline.phi)
         rec["v"].append(pipeline.v)
         k += 1
     sample_state()
+    if observer is not None:
+        observer.end(spec, state, pipeline)
     for key in ("input", "phi", "v"):
         rec[key].append(np.zeros(6))
     out = {k: np.asarray(v) for k, v in rec.items()}
@@ -152,12 +160,14 @@ def make_policy(cfg: Mapping, params: SubjectParams, spec: protocol.TrialSpec, m
 
 
 def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
-                interrupt_at: tuple[int, int] | None = None, impl: str = "auto", pipeline=None) -> int:
+                interrupt_at: tuple[int, int] | None = None, impl: str = "auto", pipeline=None,
+                observer=None) -> int:
     """Runs the remaining trials of ``subject`` into the session ``out``; returns the number run.
 
     \\param progress      optional queue: receives (subject, trial, success) per committed trial
     \\param interrupt_at  (trial, step): raise Interrupt at that input step of that trial (tests)
     \\param pipeline      an existing pipeline (the lcm backend's); default: make_pipeline(cfg, plant, impl)
+    \\param observer      streams every trial (see run_trial); told the DENSO pose with positioner(q, p, quat)
     """
     session = Session(out, durable=pipeline is not None)
     rows = session.rows(subject)
@@ -182,7 +192,9 @@ def run_subject(cfg: Mapping, out: str, subject: int, plant: str, progress=None,
                 if k >= _at:
                     raise Interrupt(f"injected interruption at trial {trial}, step {k}")
         denso_q = denso.joints(spec.combination) if denso else None   # the DENSO places the cylinder ...
-        samples = run_trial(pipeline, spec, policy, hook)   # ... and the WAM moves its palm to the start
+        if observer is not None and denso_q is not None:
+            observer.positioner(denso_q, spec.combination.cylinder_position, spec.combination.cylinder_quat)
+        samples = run_trial(pipeline, spec, policy, hook, observer)   # ... and the WAM moves its palm to the start
         samples["denso_joint_position"] = denso_q if denso_q is not None else pipeline.denso_joint_positions
         if hasattr(pipeline, "cylinder_pose"):
             samples["cylinder_pose_measured"] = pipeline.cylinder_pose
@@ -211,18 +223,19 @@ def _worker(args) -> int:
 
 def run_session(cfg: Mapping, out: str, plant: str | None = None, resume: bool = False,
                 workers: int | None = None, progress: bool = True, impl: str = "auto",
-                interrupt_at: tuple[int, int, int] | None = None) -> Session:
+                interrupt_at: tuple[int, int, int] | None = None, observer=None) -> Session:
     """Runs (or resumes) a whole in-process session into ``out``.
 
     \\param workers       processes (default: the number of CPUs, at most the subjects); 1 runs in-process
     \\param interrupt_at  (subject, trial, step): injected interruption, in-process only (tests)
+    \\param observer      streams every trial as it runs (see run_trial); runs in-process (workers = 1)
     """
     plant = plant or default_plant()
     session = Session(out)
     n_subj = cfg["session"]["subjects"]
     subjects = make_subjects(n_subj, cfg["session"]["seed"])
     try:
-        return _run_session(cfg, session, subjects, plant, resume, workers, progress, impl, interrupt_at)
+        return _run_session(cfg, session, subjects, plant, resume, workers, progress, impl, interrupt_at, observer)
     except KeyboardInterrupt:
         # Ctrl-C at any moment after the manifest says "running" (also between writing it and the
         # first trial) leaves a session marked interrupted, with trials.csv rebuilt.
@@ -232,7 +245,8 @@ def run_session(cfg: Mapping, out: str, plant: str | None = None, resume: bool =
         raise
 
 
-def _run_session(cfg, session, subjects, plant, resume, workers, progress, impl, interrupt_at) -> Session:
+def _run_session(cfg, session, subjects, plant, resume, workers, progress, impl, interrupt_at,
+                 observer=None) -> Session:
     from tqdm import tqdm
 
     out = session.path
@@ -248,7 +262,7 @@ def _run_session(cfg, session, subjects, plant, resume, workers, progress, impl,
     total = n_subj * cfg["session"]["trials_per_subject"]
     done = len(session.all_rows())
     workers = workers or min(os.cpu_count() or 1, n_subj)
-    if interrupt_at is not None:
+    if interrupt_at is not None or observer is not None:
         workers = 1
     bar = tqdm(total=total, initial=done, desc="trials", unit="trial", disable=not progress, smoothing=0.1)
     try:
@@ -258,7 +272,7 @@ def _run_session(cfg, session, subjects, plant, resume, workers, progress, impl,
                     bar.update(1)
             for s in range(1, n_subj + 1):
                 at = interrupt_at[1:] if interrupt_at and interrupt_at[0] == s else None
-                run_subject(cfg, out, s, plant, _Q(), at, impl)
+                run_subject(cfg, out, s, plant, _Q(), at, impl, observer=observer)
         else:
             ctx = mp.get_context("fork")
             q = ctx.Queue()
