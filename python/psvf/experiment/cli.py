@@ -27,6 +27,11 @@ def register(subparsers) -> None:
     r.add_argument("--workers", type=int, default=None, help="processes (default: CPUs)")
     r.add_argument("--report", action="store_true", help="write the report when the session completes")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--view", action="store_true",
+                   help="inproc: stream the trial being run to a browser view (psvf view), in-process")
+    r.add_argument("--view-port", type=int, default=8080, help="port of the --view (default 8080, next free if busy)")
+    r.add_argument("--view-speed", type=float, default=1.0,
+                   help="--view: run at this multiple of real time (default 1; 0: as fast as it runs)")
     r.set_defaults(func=_run)
 
     s = sub.add_parser("score", help="recompute the scores of a session from its samples and print the statistics")
@@ -64,6 +69,10 @@ def _run(args) -> int:
     cfg = _config(args)
     out = args.out or Path("sessions") / time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
     t0 = time.perf_counter()
+    if args.view and args.backend != "inproc":
+        print("psvf: error: --view streams the in-process backend; for --backend lcm run psvf view beside it",
+              file=sys.stderr)
+        return 2
     if args.backend == "lcm":
         try:
             import psvf_lcm  # noqa: F401
@@ -72,6 +81,20 @@ def _run(args) -> int:
             raise SystemExit(f"--backend lcm needs the distributed runtime (psvf_lcm, psvf.runtime.launch) built: {e}")
         from psvf.experiment import lcm_backend
         lcm_backend.run_session(cfg, str(out), resume=args.resume, progress=not args.quiet)
+    elif args.view:
+        if not args.view_speed >= 0:
+            print(f"psvf: error: --view-speed must be >= 0, got {args.view_speed}", file=sys.stderr)
+            return 2
+        from psvf.experiment.runner import run_session
+        from psvf.view import stream_view
+        from psvf.view.stream import ExperimentStream
+        view = stream_view(port=args.view_port)
+        print(f"psvf experiment: streaming to the view at http://127.0.0.1:{view.port}", flush=True)
+        try:
+            run_session(cfg, str(out), plant=args.plant, resume=args.resume, workers=1, progress=not args.quiet,
+                        observer=ExperimentStream(view.publish, cfg["fixture"]["method"], speed=args.view_speed))
+        finally:
+            view.stop()
     else:
         from psvf.experiment.runner import run_session
         run_session(cfg, str(out), plant=args.plant, resume=args.resume, workers=args.workers,

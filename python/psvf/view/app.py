@@ -62,11 +62,11 @@ class View:
         self.denso = RobotGeometry("denso")
         gui = self.server.gui
         self.banner = gui.add_markdown("", visible=False)
-        self.trial_panel = gui.add_markdown("")
         self._player = None
-        if isinstance(source, LogSource):
+        if isinstance(source, LogSource):     # the controls first: the panels below change height
             self._add_player(source)
-        with gui.add_folder("bus", expand_by_default=False):
+        self.trial_panel = gui.add_markdown("")
+        with gui.add_folder("bus"):
             self.rates_panel = gui.add_markdown("")
         self.updates = 0            # frames drawn that changed something
         self._update_times: list[float] = []
@@ -81,20 +81,19 @@ class View:
             self._speed = gui.add_slider("speed", min=0.1, max=4.0, step=0.1, initial_value=float(src.speed))
             self._slider = gui.add_slider("time [s]", min=0.0, max=max(src.duration, 1e-3), step=0.01,
                                           initial_value=0.0)
-        self._setting_slider = False
 
         @self._play.on_click
         def _(_):
             src.set_playing(not src.playing)
-            self._play.label = "pause" if src.playing else "play"
 
         @self._speed.on_update
-        def _(_):
-            src.set_speed(float(self._speed.value))
+        def _(event):
+            if event.client is not None:
+                src.set_speed(float(self._speed.value))
 
         @self._slider.on_update
-        def _(_):
-            if not self._setting_slider:
+        def _(event):
+            if event.client is not None:        # moved in a browser, not by the drawing loop
                 src.seek(float(self._slider.value))
 
         self._player = src
@@ -137,12 +136,10 @@ class View:
             draw.draw_rates(c, self.rates_panel, frame.rates, self.update_rate())
             draw.draw_banner(c, self.banner, frame.silence, frame.stale)
             if self._player is not None:
-                self._setting_slider = True
-                try:
-                    self._slider.value = round(frame.time, 2)
-                    self._play.label = "pause" if self._player.playing else "play"
-                finally:
-                    self._setting_slider = False
+                self._slider.value = round(frame.time, 2)
+                label = "pause" if self._player.playing else "play"
+                if self._play.label != label:
+                    self._play.label = label
 
     def update_rate(self) -> float:
         """Frames drawn per second over the last second."""

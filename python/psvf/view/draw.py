@@ -112,7 +112,7 @@ def _make_visuals(canvas: Canvas, prefix: str, geom: RobotGeometry, color) -> No
         canvas.node(f"{prefix}/{frame}", lambda f=frame: canvas.scene.add_frame(f"{prefix}/{f}", show_axes=False))
         for i, v in enumerate(geom.visuals[frame]):
             name = f"{prefix}/{frame}/v{i}"
-            kw = dict(position=tuple(v.position), wxyz=wxyz(v.quat))
+            kw = dict(position=tuple(v.position), wxyz=wxyz(v.quat), cast_shadow=False, receive_shadow=False)
             if v.kind == "box":
                 make = lambda n=name, v=v, kw=kw: canvas.scene.add_box(n, color=color, dimensions=v.size, **kw)
             elif v.kind == "cylinder":
@@ -267,6 +267,7 @@ def trial_markdown(trial, target_set, twist, now_utime: int | None, timeout: flo
             lines.append(f"**{'success' if trial.success else 'no success'}** after {trial.duration:.1f} s")
         elif now_utime is not None:
             elapsed = max(0.0, (now_utime - trial.utime) * 1e-6)
+            timeout = trial.duration if trial.duration > 0 else timeout   # START: the trial's timeout
             if timeout:
                 lines.append(f"**time left** {max(0.0, timeout - elapsed):.1f} s")
             else:

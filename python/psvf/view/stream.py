@@ -115,7 +115,8 @@ class TrialStream:
         ts.c_tau = self._c_tau.tolist()
         ts.method = self._method
         self.sink("PSVF_TARGET_SET", ts)
-        self.sink("PSVF_TRIAL", self._event(psvf_lcm.trial_event_t.START, False, 0.0))
+        # START carries the trial's timeout in its duration field (0: none)
+        self.sink("PSVF_TRIAL", self._event(psvf_lcm.trial_event_t.START, False, float(timeout or 0.0)))
 
     def _event(self, kind: int, success: bool, duration: float):
         ev = psvf_lcm.trial_event_t()
@@ -186,7 +187,7 @@ class TrialStream:
 
 
 class ExperimentStream(TrialStream):
-    """The observer ``psvf.experiment.runner.run_trial`` calls: a TrialStream fed by TrialSpecs.
+    r"""The observer ``psvf.experiment.runner.run_trial`` calls: a TrialStream fed by TrialSpecs.
 
     \param method  the session's fixture method ("greedy" or "cone")
     """
