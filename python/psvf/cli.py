@@ -16,6 +16,7 @@ _COMMAND_MODULES = {
     "psvf.experiment.cli": "experiment run/score/report",
     "psvf.grasp.cli": "grasp-sim",
     "psvf.view.cli": "view",
+    "psvf.scene_cli": "scene list/show",
 }
 
 
