@@ -31,8 +31,8 @@ from tqdm import tqdm
 from psvf.runtime import paths
 
 
-def run(seconds: float, realtime: bool) -> dict:
-    url = f"udpm://239.255.76.67:{random.randint(20000, 59999)}?ttl=0"
+def run(seconds: float, realtime: bool, url: str | None = None, progress: bool = True) -> dict:
+    url = url or f"udpm://239.255.76.67:{random.randint(20000, 59999)}?ttl=0"
     tmp = tempfile.mkdtemp(prefix="psvf_bench_")
     hal_json, wam_json = os.path.join(tmp, "hal.json"), os.path.join(tmp, "wam.json")
     rt = ["--realtime"] if realtime else []
@@ -46,7 +46,7 @@ def run(seconds: float, realtime: bool) -> dict:
     procs.append(subprocess.Popen([str(paths.find_binary("psvf-hal")), "--lcm-url", url, "--stats-file", hal_json,
                                    "--duration", str(seconds), "--positioner", "sim", "--input", "sim",
                                    "--input-script", _script(tmp), "--input-loop", *rt]))
-    for _ in tqdm(range(int(seconds)), desc="500 Hz loop over LCM", unit="s"):
+    for _ in tqdm(range(int(seconds)), desc="500 Hz loop over LCM", unit="s", disable=not progress):
         time.sleep(1.0)
     for p in procs:
         p.wait(timeout=30)

@@ -66,6 +66,7 @@ class View:
         if isinstance(source, LogSource):     # the controls first: the panels below change height
             self._add_player(source)
         self.trial_panel = gui.add_markdown("")
+        self.intent_panel: dict = {}     # made when the first intent_t arrives
         with gui.add_folder("bus"):
             self.rates_panel = gui.add_markdown("")
         self.updates = 0            # frames drawn that changed something
@@ -126,6 +127,9 @@ class View:
                 draw.draw_palm(c, palm)
             if "PSVF_TARGET_SET" in m:
                 draw.draw_targets(c, m["PSVF_TARGET_SET"])
+                draw.draw_goals(c, m["PSVF_TARGET_SET"])
+            if "PSVF_INTENT" in m:
+                draw.draw_intent(c, self.intent_panel, m["PSVF_INTENT"])
             if palm is not None and "PSVF_FIXTURE" in m:
                 draw.draw_fixture(c, m["PSVF_FIXTURE"], palm.position)
             if palm is not None and "PSVF_TWIST" in m:

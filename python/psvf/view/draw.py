@@ -300,3 +300,72 @@ def draw_banner(canvas: Canvas, handle, silence: float, stale: bool) -> None:
     if handle.content != text:
         handle.content = text
     handle.visible = stale
+
+
+#: Colours of goals 0, 1, 2, ... (cycled): the goal points in the scene and their posterior bars.
+GOAL_COLORS = [(230, 60, 60), (40, 140, 230), (250, 180, 20), (150, 80, 200), (20, 170, 150), (240, 110, 180)]
+
+
+def goal_color(g: int) -> tuple:
+    return GOAL_COLORS[g % len(GOAL_COLORS)]
+
+
+def draw_goals(canvas: Canvas, target_set) -> None:
+    """The scene's goals (grasp palm positions, one colour per goal) from a target_set_t with a law."""
+    n = int(getattr(target_set, "num_goals", 0) or 0)
+    sizes = list(target_set.goal_sizes) if n else []
+    key = (target_set.trial_id, n, tuple(sizes), np.asarray(target_set.goal_positions, float).tobytes() if n else b"")
+    if getattr(canvas, "_goals_key", None) == key:
+        return
+    canvas._goals_key = key
+    canvas.remove("/targets/goals")
+    if not n:
+        return
+    pts = np.asarray(target_set.goal_positions, float).reshape(-1, 3)
+    colors = np.concatenate([np.tile(goal_color(g), (k, 1)) for g, k in enumerate(sizes)]).astype(np.uint8)
+    canvas.node("/targets/goals", lambda: canvas.scene.add_point_cloud(
+        "/targets/goals", points=pts.astype(np.float32), colors=colors, point_size=0.012, point_shape="circle"))
+    canvas.color("/targets/goals", colors, attr="colors")
+
+
+def intent_markdown(intent) -> str:
+    """The law panel: the law, the α or c_τ it used, the goal it acts on, the most likely goal."""
+    lines = [f"**law** {intent.law or '–'}"]
+    if intent.alpha >= 0:
+        lines.append(f"**α** {intent.alpha:.2f}")
+    if intent.c_tau >= 0:
+        lines.append(f"**c_τ** {intent.c_tau:.2f}")
+    if intent.num_goals:
+        lines.append(f"**most likely** goal {intent.most_likely} ({intent.confidence:.0%})")
+    if intent.goal >= 0:
+        lines.append(f"**acting on** goal {intent.goal}")
+    return "  \n".join(lines)
+
+
+def draw_intent(canvas: Canvas, panel: dict, intent) -> None:
+    """The goal posterior as one bar per goal and the law panel, from an intent_t (PSVF_INTENT).
+    ``panel`` holds the GUI handles: "folder", "law" (markdown), "labels" and "bars" (lists, grown here)."""
+    gui = canvas.gui
+    if "folder" not in panel:
+        panel["folder"] = gui.add_folder("assistance")
+        with panel["folder"]:
+            panel["law"] = gui.add_markdown("")
+        panel["labels"], panel["bars"] = [], []
+    text = intent_markdown(intent)
+    if panel["law"].content != text:
+        panel["law"].content = text
+    post = np.asarray(intent.posterior, float)
+    while len(panel["bars"]) < len(post):
+        g = len(panel["bars"])
+        with panel["folder"]:
+            panel["labels"].append(gui.add_markdown(""))
+            panel["bars"].append(gui.add_progress_bar(0.0, color=goal_color(g)))
+    for g, (label, bar) in enumerate(zip(panel["labels"], panel["bars"])):
+        shown = g < len(post)
+        label.visible = bar.visible = shown
+        if shown:
+            p = float(post[g]) if np.isfinite(post[g]) else 0.0
+            t = f"goal {g}: {p:.2f}" + (" ◀" if g == intent.most_likely else "")
+            if label.content != t:
+                label.content = t
+            bar.value = round(100.0 * min(1.0, max(0.0, p)), 1)

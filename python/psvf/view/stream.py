@@ -99,8 +99,9 @@ class TrialStream:
                 time.sleep(delay)
 
     def begin_trial(self, trial_id: int, points, quats, c_tau, timeout: float | None = None,
-                    method: str = "greedy") -> None:
-        """Publishes the trial's target set and its START event. points (m, 3) m, quats (k, 4) xyzw."""
+                    method: str = "greedy", goals=None, law: str = "") -> None:
+        """Publishes the trial's target set and its START event. points (m, 3) m, quats (k, 4) xyzw;
+        ``goals``: a scene's goals, [(positions (k, 3), quats (k, 4))] (``Scene.goals()``), and the law's name."""
         self.trial_id = int(trial_id)
         self._trial_t0 = self._sim
         self._c_tau = np.broadcast_to(np.asarray(c_tau, float), (6,)).copy()
@@ -114,6 +115,13 @@ class TrialStream:
         ts.trial_id = self.trial_id
         ts.c_tau = self._c_tau.tolist()
         ts.method = self._method
+        goals = list(goals or [])
+        ts.num_goals = len(goals)
+        ts.goal_sizes = [len(gp) for gp, _ in goals]
+        ts.num_goal_poses = sum(ts.goal_sizes)
+        ts.goal_positions = [list(map(float, x)) for gp, _ in goals for x in np.asarray(gp, float).reshape(-1, 3)]
+        ts.goal_orientations = [list(map(float, x)) for _, gq in goals for x in np.asarray(gq, float).reshape(-1, 4)]
+        ts.law = str(law)
         self.sink("PSVF_TARGET_SET", ts)
         # START carries the trial's timeout in its duration field (0: none)
         self.sink("PSVF_TRIAL", self._event(psvf_lcm.trial_event_t.START, False, float(timeout or 0.0)))
@@ -180,6 +188,22 @@ class TrialStream:
             tp.utime, tp.seq, tp.position, tp.orientation = u, self._seq, cp, cq
             self.sink("TARGET_POSE", tp)
         self._pace()
+
+    def intent(self, law, posterior=None) -> None:
+        """Publishes an intent_t (PSVF_INTENT) for an assistance law object after its step (psvf.assist:
+        ``.name``, ``.alpha``, ``.c_tau``, ``.goal``; the posterior ``.probs``, default ``law.posterior``)."""
+        post = posterior if posterior is not None else law.posterior
+        probs = np.asarray(post.probs, float)
+        m = psvf_lcm.intent_t()
+        m.utime, m.twist_seq, m.trial_id = self._utime(), self._seq, self.trial_id
+        m.num_goals, m.posterior = len(probs), probs.tolist()
+        m.most_likely = int(np.argmax(probs)) if len(probs) else -1
+        m.confidence = float(probs.max()) if len(probs) else 0.0
+        m.law = str(law.name)
+        m.alpha, m.c_tau = float(law.alpha), float(law.c_tau)
+        m.goal = int(law.goal)
+        m.status = 0
+        self.sink("PSVF_INTENT", m)
 
     def end_trial(self, success: bool, duration: float) -> None:
         """Publishes the END event of the trial."""
