@@ -33,6 +33,12 @@ def chromium():
         yield b
 
 
+def _page(chromium):
+    page = chromium.new_page(viewport={"width": W, "height": H})
+    page.set_default_timeout(90_000)     # only an overloaded machine takes this long (software WebGL)
+    return page
+
+
 @pytest.fixture(scope="module")
 def run_log(tmp_path_factory):
     path = tmp_path_factory.mktemp("view") / "run.lcm"
@@ -77,14 +83,18 @@ def _seek(page, t: float) -> None:
 
 def _pause(page) -> None:
     """Clicks "pause" until the button says "play" (a click during a re-render can be lost)."""
+    play, pause = page.get_by_role("button", name="play"), page.get_by_role("button", name="pause")
     for _ in range(5):
-        page.get_by_role("button", name="pause").dispatch_event("click", timeout=10000)
-        try:
-            page.get_by_role("button", name="play").wait_for(timeout=4000)
+        if play.count():
             return
-        except Exception:
+        if pause.count():
+            pause.dispatch_event("click", timeout=10000)
+        try:
+            B.wait_for(lambda: play.count() > 0, 6, "the play button")
+        except TimeoutError:
             continue
-    raise TimeoutError("the replay did not pause")
+    if not play.count():
+        raise TimeoutError("the replay did not pause")
 
 
 def _type_time(page, t: float) -> None:
@@ -118,7 +128,7 @@ def test_replay_shows_the_scene_and_the_palm_moves(chromium, run_log, tmp_path):
                 break
         assert url is not None, "psvf view did not say where it serves"
         threading.Thread(target=proc.stdout.read, daemon=True).start()    # keep the pipe drained
-        page = chromium.new_page(viewport={"width": W, "height": H})
+        page = _page(chromium)
         watch = B.SceneWatch(page)
         B.open_view(page, url, timeout=40)
         B.wait_for(lambda: watch.has(*NODES), 40, "the robot, target, delta* and phi/v nodes")
@@ -193,7 +203,7 @@ def test_live_view_goes_grey_with_a_banner_when_the_bus_is_silent(chromium, tmp_
     th = threading.Thread(target=publish, daemon=True)
     th.start()
     try:
-        page = chromium.new_page(viewport={"width": W, "height": H})
+        page = _page(chromium)
         watch = B.SceneWatch(page)
         B.open_view(page, view.url, timeout=40)
         B.wait_for(lambda: watch.has("/wam/palm", "/palm"), 40, "the live WAM")
