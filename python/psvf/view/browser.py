@@ -127,9 +127,10 @@ def open_view(page, url: str, timeout: float = 20.0) -> None:
 
 
 def dismiss_notifications(page) -> None:
+    """Closes the client's notices (e.g. "software WebGL rendering") so screenshots show the scene."""
     for close in page.locator("button.mantine-Notification-closeButton").all():
         with contextlib.suppress(Exception):
-            close.click(timeout=500)
+            close.dispatch_event("click", timeout=2000)
 
 
 def wait_for(cond, timeout: float, what: str, poll: float = 0.05) -> None:
@@ -154,9 +155,9 @@ def screenshot_of_log(log: str, out: str, at: float | None = None, width: int = 
             watch = SceneWatch(page)
             open_view(page, f"http://127.0.0.1:{view.port}")
             wait_for(lambda: watch.has("/wam/palm", "/commands/v"), 20, "the scene")
-            page.wait_for_timeout(1500)          # the renderer settles (shadows, layout)
             dismiss_notifications(page)
-            page.screenshot(path=out)
+            page.wait_for_timeout(1500)          # the renderer settles, the notice fades out
+            page.screenshot(path=out, timeout=90_000)
     return Path(out)
 
 
