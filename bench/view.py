@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import random
 import subprocess
 import sys
 import threading
@@ -48,7 +47,8 @@ def _target_set(url: str, stop: threading.Event) -> None:
 
 
 def round_(seconds: float, realtime: bool, with_view: bool, chromium) -> dict:
-    url = f"udpm://239.255.76.67:{random.randint(20000, 32767)}?ttl=0"
+    from psvf.runtime import ports
+    url = ports.private_url()
     out: dict = {}
     stop = threading.Event()
     feeder = threading.Thread(target=_target_set, args=(url, stop), daemon=True)

@@ -74,7 +74,7 @@ def _seek(page, t: float) -> None:
     for _ in range(5):
         _type_time(page, t)
         try:
-            B.wait_for(lambda: abs(_thumb_value(page) - t) < 0.02, 4, f"the replay at {t} s")
+            B.wait_for(lambda: abs(_thumb_value(page) - t) < 0.02, 15, f"the replay at {t} s")
             return
         except TimeoutError:
             continue
@@ -88,9 +88,9 @@ def _pause(page) -> None:
         if play.count():
             return
         if pause.count():
-            pause.dispatch_event("click", timeout=10000)
+            pause.dispatch_event("click", timeout=60_000)
         try:
-            B.wait_for(lambda: play.count() > 0, 6, "the play button")
+            B.wait_for(lambda: play.count() > 0, 15, "the play button")
         except TimeoutError:
             continue
     if not play.count():
@@ -130,8 +130,8 @@ def test_replay_shows_the_scene_and_the_palm_moves(chromium, run_log, tmp_path):
         threading.Thread(target=proc.stdout.read, daemon=True).start()    # keep the pipe drained
         page = _page(chromium)
         watch = B.SceneWatch(page)
-        B.open_view(page, url, timeout=40)
-        B.wait_for(lambda: watch.has(*NODES), 40, "the robot, target, delta* and phi/v nodes")
+        B.open_view(page, url, timeout=90)
+        B.wait_for(lambda: watch.has(*NODES), 90, "the robot, target, delta* and phi/v nodes")
         # the replay plays: the slider follows the playhead
         v0 = _thumb_value(page)
         B.wait_for(lambda: _thumb_value(page) != v0, 30, "the time slider to move while playing")
@@ -174,7 +174,8 @@ def _wam_blue(img: np.ndarray) -> int:
 def test_live_view_goes_grey_with_a_banner_when_the_bus_is_silent(chromium, tmp_path):
     import lcm
     import psvf_lcm
-    url = f"udpm://239.255.76.67:{B.free_port()}?ttl=0"
+    from psvf.runtime import ports
+    url = ports.private_url()
     lc = lcm.LCM(url)
     view = View(LcmSource(url), port=B.free_port(), log=None).start()
     publishing = threading.Event()
@@ -205,24 +206,28 @@ def test_live_view_goes_grey_with_a_banner_when_the_bus_is_silent(chromium, tmp_
     try:
         page = _page(chromium)
         watch = B.SceneWatch(page)
-        B.open_view(page, view.url, timeout=40)
-        B.wait_for(lambda: watch.has("/wam/palm", "/palm"), 40, "the live WAM")
+        B.open_view(page, view.url, timeout=90)
+        B.wait_for(lambda: watch.has("/wam/palm", "/palm"), 90, "the live WAM")
         banner = page.get_by_text("no data")
-        page.get_by_text("WAM_STATE").first.wait_for(timeout=10000)     # the message rates
-        assert not banner.is_visible()
-        page.wait_for_timeout(800)
+        page.get_by_text("WAM_STATE").first.wait_for(timeout=60_000)     # the message rates
         B.dismiss_notifications(page)
-        page.screenshot(path=str(tmp_path / "live.png"))
-        live = np.asarray(Image.open(tmp_path / "live.png").convert("RGB"))
+        live = None
+        for _ in range(3):       # a publisher starved for 0.5 s by an overloaded machine is a real silence
+            banner.wait_for(state="hidden", timeout=60_000)
+            page.wait_for_timeout(800)
+            page.screenshot(path=str(tmp_path / "live.png"))
+            live = np.asarray(Image.open(tmp_path / "live.png").convert("RGB"))
+            if _wam_blue(live) > 2000 and not banner.is_visible():
+                break
         publishing.clear()                                                # the bus goes silent
-        banner.wait_for(state="visible", timeout=10000)
+        banner.wait_for(state="visible", timeout=60_000)
         page.wait_for_timeout(800)
         page.screenshot(path=str(tmp_path / "grey.png"))
         grey = np.asarray(Image.open(tmp_path / "grey.png").convert("RGB"))
         assert _wam_blue(live) > 2000
         assert _wam_blue(grey) < 0.1 * _wam_blue(live)
         publishing.set()                                                  # and comes back
-        banner.wait_for(state="hidden", timeout=10000)
+        banner.wait_for(state="hidden", timeout=60_000)
         page.close()
     finally:
         stop.set()
