@@ -1,5 +1,5 @@
 # psvf::assist — the assistance laws behind one interface (Eigen only, no I/O).
-add_library(psvf_assist STATIC
+add_library(psvf_assist
   src/assist/assist_params.cpp
   src/assist/assist_law.cpp
   src/assist/laws.cpp
@@ -11,4 +11,5 @@ target_include_directories(psvf_assist PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(psvf_assist PUBLIC psvf_intent psvf_core PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
 install(TARGETS psvf_assist EXPORT psvfTargets COMPONENT dev
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 _SUBMODULES = {
     "core", "fixtures", "rotations", "robots", "sim", "scoring", "stats",
@@ -33,6 +33,12 @@ try:  # the fixture laws; absent only while the compiled core is being built
     from . import fixtures  # noqa: F401
 except ImportError as _err:  # pragma: no cover - reported on first use instead
     _core_import_error = _err
+
+
+__all__ = [
+    "__version__", "LinearFixture", "PositiveSpanFixture", "filter_command", "ortho_impedance",
+    "pos_vectors", "project", "fixtures",
+]
 
 
 def __getattr__(name: str):

@@ -63,3 +63,4 @@ def goal_list(goals, name: str = "goals") -> tuple[list[np.ndarray], list[np.nda
         ps.append(p)
         qs.append(q)
     return ps, qs
+

@@ -17,6 +17,7 @@ _COMMAND_MODULES = {
     "psvf.experiment.cli": "experiment run/score/report",
     "psvf.grasp.cli": "grasp-sim",
     "psvf.view.cli": "view",
+    "psvf.physics.cli": "grasp check/compare",
     "psvf.scene_cli": "scene list/show",
 }
 
