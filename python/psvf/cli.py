@@ -16,6 +16,7 @@ _COMMAND_MODULES = {
     "psvf.runtime.cli": "launch, spy, record",
     "psvf.experiment.cli": "experiment run/score/report",
     "psvf.grasp.cli": "grasp-sim",
+    "psvf.view.cli": "view",
     "psvf.physics.cli": "grasp check/compare",
     "psvf.arena.cli": "arena run/report",
     "psvf.scene_cli": "scene list/show",
