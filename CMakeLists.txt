@@ -4,22 +4,20 @@ file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/python/psvf/_version.py _psvf_version R
 string(REGEX REPLACE "^__version__ = \"([0-9.]+)\".*" "\\1" PSVF_VERSION "${_psvf_version}")
 project(psvf VERSION ${PSVF_VERSION} DESCRIPTION "Positive-Span Virtual Fixtures for shared control" LANGUAGES CXX)
 
+# The Python wheel (scikit-build-core) builds the module and links psvf's libraries statically into
+# psvf._core and the binaries, so that it carries no libraries of its own; a CMake install builds
+# shared libraries by default and no Python.
 if(DEFINED SKBUILD)
   set(_psvf_python_default ON)
+  set(_psvf_shared_default OFF)
 else()
   set(_psvf_python_default OFF)
+  set(_psvf_shared_default ON)
 endif()
 option(PSVF_BUILD_PYTHON "Build the pybind11 module psvf._core" ${_psvf_python_default})
 option(PSVF_BUILD_TESTS "Build the GoogleTest suite and register it with CTest" OFF)
 option(PSVF_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" OFF)
 option(PSVF_BUILD_RUNTIME "Build the LCM types, HAL and control binaries" ON)
-# Shared libraries by default for a CMake install; the Python wheel links them statically into
-# psvf._core and the binaries, so that it carries no libraries of its own.
-if(DEFINED SKBUILD)
-  set(_psvf_shared_default OFF)
-else()
-  set(_psvf_shared_default ON)
-endif()
 option(BUILD_SHARED_LIBS "Build psvf's libraries as shared libraries" ${_psvf_shared_default})
 option(PSVF_CHECK_MALLOC "Compile the per-tick paths with EIGEN_RUNTIME_NO_MALLOC guards" OFF)
 
