@@ -58,8 +58,8 @@ def find_binary(name: str) -> Path:
     which = shutil.which(name)
     if which:
         return Path(which)
-    raise FileNotFoundError(f"{name}: not in {', '.join(map(str, _environment_bin_dirs()))}, not in "
-                            f"{_build_dir()}/bin and not on PATH (pip install psvf, or run scripts/bootstrap)")
+    raise FileNotFoundError(f"{name}: not installed: not in {', '.join(map(str, _environment_bin_dirs()))}, "
+                            f"not in {_build_dir()}/bin and not on PATH (pip install psvf, or run scripts/bootstrap)")
 
 
 def _environment_bin_dirs() -> list[Path]:
