@@ -14,7 +14,7 @@ set_target_properties(psvf_bus PROPERTIES EXPORT_NAME bus OUTPUT_NAME psvf_bus)
 target_include_directories(psvf_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # OpenSSL::Crypto comes from cmake/psvfDependencies.cmake.
-target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_robot Eigen3::Eigen
+target_link_libraries(psvf_bus PUBLIC psvf_lcm_cpp psvf_hal psvf_core psvf_assist psvf_robot Eigen3::Eigen
   PRIVATE OpenSSL::Crypto $<BUILD_INTERFACE:psvf_warnings>)
 install(TARGETS psvf_bus EXPORT psvfTargets COMPONENT dev
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev

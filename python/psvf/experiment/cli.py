@@ -49,6 +49,9 @@ def register(subparsers) -> None:
     r.add_argument("--plant", choices=["wam", "kinematic"], default=None,
                    help="inproc plant (default: the simulated WAM when built, else the kinematic palm)")
     r.add_argument("--workers", type=_positive_int, default=None, help="processes (default: CPUs)")
+    r.add_argument("--grasp-check", choices=["none", "physics"], default=None,
+                   help="physics: close the Barrett Hand in MuJoCo at each trial's end pose and record held "
+                        "(default: config [grasp_check] method, none)")
     r.add_argument("--report", action="store_true", help="write the report when the session completes")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
@@ -81,6 +84,8 @@ def _config(args):
         over["session.mode"] = args.mode
     if args.seed is not None:
         over["session.seed"] = args.seed
+    if getattr(args, "grasp_check", None) is not None:
+        over["grasp_check.method"] = args.grasp_check
     if args.resume:
         # the session's own configuration, with what this command line gives on top: the runner
         # refuses to resume when that differs from the manifest, naming the field
@@ -94,7 +99,7 @@ def _config(args):
         cfg = copy.deepcopy(sess.manifest()["config"])
         for key, value in over.items():
             section, name = key.split(".")
-            cfg[section][name] = value
+            cfg.setdefault(section, {})[name] = value
         return cfg
     return load_config(args.config, over)
 

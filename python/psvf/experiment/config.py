@@ -62,6 +62,7 @@ SCHEMA = sc.Table({
         "test": sc.Str(choices=("mannwhitneyu",)),
     }),
     "sampling": sc.Table({"store_control_rate": _B()}),
+    "grasp_check": sc.Table({"method": sc.Str(choices=("none", "physics"))}),   # psvf.experiment.grasp_check
     "lcm": sc.LCM_TABLE,   # the bus of --backend lcm
 })
 
