@@ -1,6 +1,7 @@
 // Rotations and fixture-set generators.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -80,6 +81,40 @@ TEST(Generators, TowardPointsOrientationsPoses) {
   EXPECT_LT((out.col(1).tail<3>() - 0.25 * psvf::orientation_error(rx, rz)).norm(), 1e-12);
   Eigen::MatrixXd wrong(6, 3);
   EXPECT_EQ(psvf::fixtures::toward_points(pts, p, wrong), psvf::Status::kBadShape);
+}
+
+TEST(Generators, TowardPosesEqualsTheNormalisedLogOfEachColumn) {
+  // toward_poses takes the logarithm of q_j ⊗ q⁻¹ without normalising q_j or the product (the
+  // angle and the axis do not depend on the length): it must equal
+  // rot_scale · rotation_log(normalised(q_j) ⊗ normalised(q)⁻¹) for quaternions of any length,
+  // for angles near 0 (the series branch) and near π, and for a zero quaternion.
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> len(1e-3, 1e3);
+  std::normal_distribution<double> nd;
+  constexpr int kCols = 400;
+  Eigen::Matrix3Xd pts(3, kCols);
+  Eigen::Matrix4Xd quats(4, kCols);
+  const Quaterniond q = Quaterniond(random_quat(gen).coeffs() * 3.7);
+  for (int j = 0; j < kCols; ++j) {
+    pts.col(j) = Vector3d(nd(gen), nd(gen), nd(gen));
+    Quaterniond qj = random_quat(gen);
+    const double tiny = std::pow(10.0, -4.0 - 12.0 * (j % 7) / 6.0);  // angles 1e-4 ... 1e-16 rad
+    if (j % 4 == 1) qj = Quaterniond(psvf::rotation_exp(tiny * Vector3d(nd(gen), nd(gen), nd(gen)).normalized())) * q.normalized();
+    if (j % 4 == 2) qj = Quaterniond(psvf::rotation_exp((M_PI - std::max(tiny, 1e-10)) * Vector3d(nd(gen), nd(gen), nd(gen)).normalized())) * q.normalized();
+    quats.col(j) = qj.coeffs() * len(gen);
+  }
+  quats.col(7).setZero();
+  const Vector3d p(0.1, -0.2, 0.3);
+  Eigen::MatrixXd out(6, kCols);
+  ASSERT_EQ(psvf::fixtures::toward_poses(pts, quats, p, q, 0.3, out), psvf::Status::kOk);
+  for (int j = 0; j < kCols; ++j) {
+    const Eigen::Vector4d c = quats.col(j);
+    const Vector3d expected =
+        j == 7 ? Vector3d::Zero()
+               : Vector3d(0.3 * psvf::rotation_log(Quaterniond(c / c.norm()) * q.normalized().conjugate()));
+    EXPECT_LT((out.col(j).tail<3>() - expected).norm(), 1e-12) << "column " << j;
+    EXPECT_EQ((out.col(j).head<3>() - (pts.col(j) - p)).norm(), 0.0);
+  }
 }
 
 TEST(Generators, ProximalSubsetCountsAndOrder) {

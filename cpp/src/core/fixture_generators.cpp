@@ -5,6 +5,7 @@
 #include <string>
 
 #include "check.hpp"
+#include "rotation_log_impl.hpp"
 #include "psvf/core/positive_span_fixture.hpp"  // kMaxCapacity
 #include "psvf/core/rotations.hpp"
 
@@ -54,9 +55,13 @@ Status toward_poses(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
     return Status::kNonFinite;
   }
   const Eigen::Quaterniond q_inv = q.normalized().conjugate();
+  // log((q_j/‖q_j‖) ⊗ q⁻¹) = log(q_j ⊗ q⁻¹) for any length of q_j (rotation_log_any_length):
+  // one square root and one atan2 per pose.
   for (Eigen::Index j = 0; j < points.cols(); ++j) {
-    out.col(j).head<3>() = points.col(j) - p;
-    out.col(j).tail<3>() = rot_scale * rotation_log(quat_of(quats_xyzw, j).normalized() * q_inv);
+    Eigen::Map<Eigen::Matrix<double, 6, 1>> col(out.col(j).data());
+    const Eigen::Map<const Eigen::Quaterniond> qj(quats_xyzw.col(j).data());  // x, y, z, w
+    col.head<3>() = points.col(j) - p;
+    col.tail<3>() = rot_scale * detail::rotation_log_any_length(qj * q_inv);
   }
   return Status::kOk;
 }
