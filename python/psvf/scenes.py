@@ -19,13 +19,13 @@ errors naming the file and the key.
 """
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from . import _schema as sc
 from ._schema import did_you_mean
 from ._resources import shipped_file
 
@@ -34,8 +34,9 @@ __all__ = ["Scene", "SceneObject", "Region", "load", "names", "SceneError"]
 _SHIPPED = ("single", "two_close", "three_table")
 
 
-class SceneError(ValueError):
-    """A scene file that cannot be used; the message names the file and the key."""
+class SceneError(sc.ConfigError):
+    """A scene file that cannot be used; the message names the file, the key and (where known) its
+    line. A ValueError (psvf._schema.ConfigError)."""
 
 
 @dataclass(frozen=True)
@@ -119,87 +120,66 @@ def names() -> list[str]:
 
 # ---------------------------------------------------------------- schema
 
-_NUM = (int, float)
-_SCHEMA = {
-    "scene": {"description": (str, None), "rot_scale": (_NUM, (0.0, None))},
-    "table": {"center": ("vec3", None), "size": ("vec2", (0.0, None))},
-    "start": {"position": ("vec3", None), "normal": ("vec3", None), "thumb": ("vec3", None)},
-}
-_OBJECT = {"name": (str, None), "kind": (str, ("cylinder", "box", "mug")), "position": ("vec3", None),
-           "yaw_deg": (_NUM, None), "radius": (_NUM, (0.0, None)), "height": (_NUM, (0.0, None)),
-           "size": ("vec3", (0.0, None)), "grasps": (dict, None)}
+def _vec(n: int, positive: bool = False) -> sc.List:
+    return sc.List(sc.Float(0.0, min_open=True) if positive else sc.Float(), length=n)
+
+
+_POSITIVE = sc.Float(0.0, min_open=True)
+_ANGLE = sc.Float(0.0, 180.0, min_open=True)
+_SUCCESS = {"success_radius": _POSITIVE, "success_angle_deg": _ANGLE}
 _GRASPS = {
-    "region": {"kind": (str, None), "standoff": (_NUM, (0.0, None)), "approach_deg": (_NUM, None),
-               "count": (int, (1, None)), "radius": (_NUM, (0.0, None)), "angle_deg": (_NUM, (0.0, 180.0)),
-               "seed": (int, (0, None)), "z": (_NUM, None)},
-    "ring": {"kind": (str, None), "standoff": (_NUM, (0.0, None)), "approach_deg": (_NUM, None),
-             "arc_deg": (_NUM, (0.0, 360.0)), "count": (int, (1, None)), "z": (_NUM, None),
-             "success_radius": (_NUM, (0.0, None)), "success_angle_deg": (_NUM, (0.0, 180.0))},
-    "file": {"kind": (str, None), "path": (str, None), "count": (int, (1, None)), "seed": (int, (0, None)),
-             "success_radius": (_NUM, (0.0, None)), "success_angle_deg": (_NUM, (0.0, 180.0))},
+    "region": sc.Table({"kind": sc.Str(), "standoff": _POSITIVE, "approach_deg": sc.Float(), "count": sc.Int(1),
+                        "radius": _POSITIVE, "angle_deg": _ANGLE, "seed": sc.Int(0), "z": sc.Float()},
+                       required=("standoff", "count", "radius", "angle_deg")),
+    "ring": sc.Table({"kind": sc.Str(), "standoff": _POSITIVE, "approach_deg": sc.Float(),
+                      "arc_deg": sc.Float(0.0, 360.0, min_open=True), "count": sc.Int(1), "z": sc.Float(), **_SUCCESS},
+                     required=("standoff", "count")),
+    "file": sc.Table({"kind": sc.Str(), "path": sc.Str(nonempty=True), "count": sc.Int(1), "seed": sc.Int(0),
+                      **_SUCCESS}, required=("path",)),
 }
-_REQUIRED = {"scene": (), "table": ("center", "size"), "start": ("position", "normal", "thumb")}
+_OBJECT_FIELDS = {"name": sc.Str(nonempty=True), "kind": sc.Str(choices=("cylinder", "box", "mug")),
+                  "position": _vec(3), "yaw_deg": sc.Float(), "radius": _POSITIVE, "height": _POSITIVE,
+                  "size": _vec(3, positive=True), "grasps": sc.Anything()}
 _OBJECT_REQUIRED = {"cylinder": ("radius", "height"), "box": ("size",), "mug": ()}
-_GRASPS_REQUIRED = {"region": ("standoff", "count", "radius", "angle_deg"), "ring": ("standoff", "count"),
-                    "file": ("path",)}
+
+
+class _ByKind(sc.Spec):
+    """A table whose ``kind`` key picks the table spec (and so the keys allowed and required)."""
+
+    def __init__(self, specs: dict, kind_spec: sc.Str):
+        self.specs, self.kind_spec = specs, kind_spec
+
+    def describe(self):
+        return "a table"
+
+    def validate(self, value, key):
+        only_kind = {k: v for k, v in value.items() if k == "kind"} if isinstance(value, dict) else value
+        sc.Table({"kind": self.kind_spec}, required=("kind",)).validate(only_kind, key)
+        return self.specs[value["kind"]].validate(value, key)
+
+
+_GRASPS_SPEC = _ByKind(_GRASPS, sc.Str(choices=tuple(_GRASPS)))
+_OBJECT_SPEC = _ByKind({k: sc.Table({**_OBJECT_FIELDS, "grasps": _GRASPS_SPEC},
+                                    required=("name", "kind", "position", "grasps") + r)
+                        for k, r in _OBJECT_REQUIRED.items()}, _OBJECT_FIELDS["kind"])
+_SCHEMA = sc.Table({
+    "scene": sc.Table({"description": sc.Str(), "rot_scale": _POSITIVE}),
+    "table": sc.Table({"center": _vec(3), "size": _vec(2, positive=True)}, required=("center", "size")),
+    "start": sc.Table({"position": _vec(3), "normal": _vec(3), "thumb": _vec(3)},
+                      required=("position", "normal", "thumb")),
+    "objects": sc.List(_OBJECT_SPEC, min_len=1),
+}, required=("table", "start", "objects"))
 
 
 class _Checker:
+    """Errors found after the schema check (duplicate names, unusable grasp files): SceneError
+    naming the file and the key."""
+
     def __init__(self, path: Path):
         self.path = path
 
     def fail(self, key: str, msg: str):
-        raise SceneError(f"{self.path}: {key}: {msg}")
-
-    def keys(self, table: dict, allowed, where: str, required=()):
-        for k in table:
-            if k not in allowed:
-                self.fail(f"{where}.{k}" if where else k, f"unknown key{did_you_mean(k, allowed)}")
-        for k in required:
-            if k not in table:
-                self.fail(f"{where}.{k}", "missing")
-
-    def value(self, v, spec, key: str):
-        kind, rng = spec
-        if kind in ("vec2", "vec3"):
-            n = int(kind[-1])
-            if (not isinstance(v, list) or len(v) != n
-                    or not all(isinstance(x, _NUM) and not isinstance(x, bool) for x in v)):
-                self.fail(key, f"expected a list of {n} numbers, got {v!r}")
-            a = np.asarray(v, float)
-            if not np.all(np.isfinite(a)):
-                self.fail(key, f"must be finite, got {v!r}")
-            if rng is not None and np.any(a <= rng[0]):
-                self.fail(key, f"every entry must be > {rng[0]}, got {v!r}")
-            return a
-        if kind is dict:
-            if not isinstance(v, dict):
-                self.fail(key, f"expected a table, got {type(v).__name__}")
-            return v
-        if kind is str:
-            if not isinstance(v, str):
-                self.fail(key, f"expected a string, got {type(v).__name__}")
-            if rng is not None and v not in rng:
-                self.fail(key, f"expected one of {', '.join(rng)}, got {v!r}")
-            return v
-        if isinstance(v, bool) or not isinstance(v, kind):
-            want = "an integer" if kind is int else "a number"
-            self.fail(key, f"expected {want}, got {v!r}")
-        if not np.isfinite(v):
-            self.fail(key, f"must be finite, got {v!r}")
-        if rng is not None:
-            lo, hi = rng
-            if kind is int and v < lo:
-                self.fail(key, f"must be >= {lo}, got {v}")
-            if kind is not int and v <= lo:
-                self.fail(key, f"must be > {lo}, got {v}")
-            if hi is not None and v > hi:
-                self.fail(key, f"must be <= {hi}, got {v}")
-        return v
-
-    def table(self, table: dict, schema: dict, where: str, required=()) -> dict:
-        self.keys(table, schema, where, required)
-        return {k: self.value(v, schema[k], f"{where}.{k}") for k, v in table.items()}
+        raise SceneError(msg, str(self.path), key)
 
 
 # ---------------------------------------------------------------- construction
@@ -229,18 +209,11 @@ def _ring(center_xy, base_z, g: dict) -> tuple[np.ndarray, np.ndarray]:
 
 def _object(o: dict, i: int, chk: _Checker) -> SceneObject:
     where = f"objects[{i}]"
-    for k in ("name", "kind", "position", "grasps"):
-        if k not in o:
-            chk.fail(f"{where}.{k}", "missing")
-    kind = chk.value(o["kind"], _OBJECT["kind"], f"{where}.kind")
-    o = chk.table(o, _OBJECT, where, _OBJECT_REQUIRED[kind])
-    pos, yaw = o["position"], np.deg2rad(o.get("yaw_deg", 0.0))
+    kind = o["kind"]
+    pos, yaw = np.asarray(o["position"], float), np.deg2rad(o.get("yaw_deg", 0.0))
     g = o["grasps"]
-    gk = g.get("kind")
-    if gk not in _GRASPS:
-        chk.fail(f"{where}.grasps.kind", f"expected one of {', '.join(_GRASPS)}, got {gk!r}")
-    g = chk.table(g, _GRASPS[gk], f"{where}.grasps", _GRASPS_REQUIRED[gk])
-    dims = {k: o[k] for k in ("radius", "height", "size") if k in o}
+    gk = g["kind"]
+    dims = {k: (np.asarray(o[k], float) if k == "size" else o[k]) for k in ("radius", "height", "size") if k in o}
     if kind == "mug":
         from .grasp.config import MugConfig
         m = MugConfig()
@@ -310,19 +283,11 @@ def load(name_or_path) -> Scene:
     path = _resolve(name_or_path)
     chk = _Checker(path)
     try:
-        raw = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as err:
-        raise SceneError(f"{path}: not valid TOML: {err}") from None
-    chk.keys(raw, list(_SCHEMA) + ["objects"], "", ())
-    for sec in ("table", "start", "objects"):
-        if sec not in raw:
-            chk.fail(sec, "missing")
-    sec = {s: chk.table(raw.get(s, {}), _SCHEMA[s], s, _REQUIRED[s]) for s in _SCHEMA}
-    objs = raw["objects"]
-    if not isinstance(objs, list) or not objs:
-        chk.fail("objects", "expected at least one [[objects]] table")
-    objects = [_object(o if isinstance(o, dict) else chk.fail(f"objects[{i}]", "expected a table"), i, chk)
-               for i, o in enumerate(objs)]
+        raw = sc.load_toml(path, _SCHEMA)
+    except sc.ConfigError as err:
+        raise SceneError(err.problem, err.file, err.key, err.line) from None
+    sec = {"scene": raw.get("scene", {}), "table": raw["table"], "start": raw["start"]}
+    objects = [_object(o, i, chk) for i, o in enumerate(raw["objects"])]
     seen = set()
     for i, o in enumerate(objects):
         if o.name in seen:
@@ -330,9 +295,10 @@ def load(name_or_path) -> Scene:
         seen.add(o.name)
     st = sec["start"]
     try:
-        q0 = _palm_quats(st["normal"][None], st["thumb"])[0]
+        q0 = _palm_quats(np.asarray(st["normal"], float)[None], np.asarray(st["thumb"], float))[0]
     except ValueError as err:
         chk.fail("start.thumb", str(err))
     name = path.stem
     return Scene(name, sec["scene"].get("description", ""), path, float(sec["scene"].get("rot_scale", 0.1)),
-                 sec["table"]["center"], sec["table"]["size"], (st["position"], q0), objects)
+                 np.asarray(sec["table"]["center"], float), np.asarray(sec["table"]["size"], float),
+                 (np.asarray(st["position"], float), q0), objects)

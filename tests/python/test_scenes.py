@@ -88,14 +88,14 @@ def _write(tmp_path, text):
 
 @pytest.mark.parametrize("edit, match", [
     (lambda s: s.replace("standoff = 0.08", "standof = 0.08", 1), r"objects\[0\]\.grasps\.standof: unknown key \(did you mean 'standoff'\?\)"),
-    (lambda s: s.replace('kind = "cylinder"', 'kind = "sphere"', 1), r"objects\[0\]\.kind: expected one of"),
+    (lambda s: s.replace('kind = "cylinder"', 'kind = "sphere"', 1), r"objects\[0\]\.kind: must be one of"),
     (lambda s: s.replace("radius = 0.035", "radius = -0.035", 1), r"objects\[0\]\.radius: must be > 0"),
-    (lambda s: s.replace("count = 40", "count = 4.5", 1), r"objects\[0\]\.grasps\.count: expected an integer"),
-    (lambda s: s.replace("center = [0.80, 0.0, 0.15]", "center = [0.80, 0.0]"), r"table\.center: expected a list of 3 numbers"),
+    (lambda s: s.replace("count = 40", "count = 4.5", 1), r"objects\[0\]\.grasps\.count: must be an integer"),
+    (lambda s: s.replace("center = [0.80, 0.0, 0.15]", "center = [0.80, 0.0]"), r"table\.center: must have 3 entries"),
     (lambda s: s.replace('name = "right"', 'name = "left"'), r"objects\[1\]\.name: duplicate"),
     (lambda s: s.replace("[start]", "[strat]"), r"strat: unknown key \(did you mean 'start'\?\)"),
     (lambda s: s.replace("thumb = [0.0, 0.0, 1.0]", "thumb = [1.0, 0.0, 0.0]"), r"start\.thumb: thumb: must not be parallel"),
-    (lambda s: s + "\n[[", r"not valid TOML"),
+    (lambda s: s + "\n[[", r"TOML syntax error"),
 ])
 def test_bad_scene_files_name_file_and_key(tmp_path, edit, match):
     p = _write(tmp_path, edit)
@@ -154,3 +154,12 @@ def test_scene_show_user_errors_are_one_line(tmp_path, capsys):
     assert len(err) == 1 and err[0].startswith("psvf: error: scene 'nope'")
     assert main(["scene", "show", "single", "--out", str(tmp_path / "no/f.png")]) == 2
     assert "psvf: error: --out: directory" in capsys.readouterr().err
+
+
+def test_scene_errors_name_the_line_of_the_bad_key(tmp_path):
+    p = _write(tmp_path, lambda s: s.replace("standoff = 0.08", "standof = 0.08", 1))
+    line = next(i for i, t in enumerate(p.read_text().splitlines(), 1) if t.strip().startswith("standof ="))
+    with pytest.raises(scenes.SceneError) as e:
+        scenes.load(p)
+    assert isinstance(e.value, ValueError) and e.value.line == line
+    assert str(e.value).startswith(f"{p}:{line}: objects[0].grasps.standof: unknown key")
