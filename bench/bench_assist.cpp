@@ -3,7 +3,9 @@
 // path near the goals, so the nearest poses and the posterior change every tick.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "psvf/assist/assist_law.hpp"
@@ -91,6 +93,34 @@ void BM_PosteriorUpdate(benchmark::State& state) {
   }
 }
 
+// The 512 ticks of one pass along the path (posterior reset, then update + step each tick), outside
+// the benchmark's timing loop: the fixed workload that `--ticks LAW greedy|cone` runs, e.g. under
+// `valgrind --tool=callgrind --toggle-collect='*run_ticks*'` for instruction counts per tick.
+__attribute__((noinline)) double run_ticks(psvf::intent::GoalPosterior& post, psvf::assist::AssistLaw& law,
+                                           const Path& path) {
+  psvf::assist::Vec6 v;
+  double sum = 0.0;
+  post.reset(path.p[0], path.q[0]);
+  for (int t = 0; t < kPath; ++t) {
+    post.update(path.p[t], path.q[t]);
+    law.step(path.phi[t], path.p[t], path.q[t], post, v);
+    sum += v.sum();
+  }
+  return sum;
+}
+
+int ticks_main(const std::string& law_name, const std::string& method) {
+  std::mt19937 gen(42);
+  psvf::intent::GoalPosterior post(make_goals(gen));
+  psvf::assist::AssistParams params;
+  params.method = method == "cone" ? psvf::Method::kCone : psvf::Method::kGreedy;
+  auto law = psvf::assist::make_law(law_name, params, post.goals());
+  const Path path = make_path(gen);
+  std::printf("%s %s: %d ticks, sum of v %.17g\n", law_name.c_str(), method.c_str(), kPath,
+              run_ticks(post, *law, path));
+  return 0;
+}
+
 }  // namespace
 
 BENCHMARK(BM_PosteriorUpdate);
@@ -105,4 +135,11 @@ BENCHMARK_CAPTURE(BM_AssistTick, blend, std::string("blend"), psvf::Method::kGre
 BENCHMARK_CAPTURE(BM_AssistTick, blend_envelope, std::string("blend_envelope"), psvf::Method::kGreedy);
 BENCHMARK_CAPTURE(BM_AssistTick, hindsight, std::string("hindsight"), psvf::Method::kGreedy);
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--ticks") return ticks_main(argv[2], argv[3]);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
