@@ -30,8 +30,8 @@ from tqdm import tqdm
 from psvf.runtime import paths, ports
 
 
-def run(seconds: float, realtime: bool) -> dict:
-    url = ports.private_url()
+def run(seconds: float, realtime: bool, url: str | None = None, progress: bool = True) -> dict:
+    url = url or ports.private_url()
     tmp = tempfile.mkdtemp(prefix="psvf_bench_")
     hal_json, wam_json = os.path.join(tmp, "hal.json"), os.path.join(tmp, "wam.json")
     rt = ["--realtime"] if realtime else []
@@ -45,7 +45,7 @@ def run(seconds: float, realtime: bool) -> dict:
     procs.append(subprocess.Popen([str(paths.find_binary("psvf-hal")), "--lcm-url", url, "--stats-file", hal_json,
                                    "--duration", str(seconds), "--positioner", "sim", "--input", "sim",
                                    "--input-script", _script(tmp), "--input-loop", *rt]))
-    for _ in tqdm(range(int(seconds)), desc="500 Hz loop over LCM", unit="s"):
+    for _ in tqdm(range(int(seconds)), desc="500 Hz loop over LCM", unit="s", disable=not progress):
         time.sleep(1.0)
     for p in procs:
         p.wait(timeout=30)
