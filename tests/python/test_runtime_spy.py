@@ -162,13 +162,21 @@ def test_psvf_spy_headless_leaves_no_xvfb_or_java(sig):
         tree = _spy_tree(url)
         displays = [a[1].decode().lstrip(":") for a in programs().values() if a[0].endswith(b"Xvfb")]
         assert len(displays) == 1, displays
+        xvfb = [pid for pid, a in programs().items() if a[0].endswith(b"Xvfb")][0]
         lock = Path(f"/tmp/.X{displays[0]}-lock")
-        assert wait_for(lock.exists, 10.0)
+
+        def lock_owner():  # the pid an X server writes into its display's lock file
+            try:
+                return int(lock.read_text().strip() or 0)
+            except (OSError, ValueError):
+                return None
+        assert wait_for(lambda: lock_owner() == xvfb, 10.0), (lock_owner(), xvfb)
         p.send_signal(sig)
         p.wait(timeout=10)
         assert wait_for(lambda: not [pid for pid in tree if _alive(pid)], 5.0), \
             [pid for pid in tree if _alive(pid)]
-        assert wait_for(lambda: not lock.exists(), 3.0), f"{lock} left behind: Xvfb was not shut down cleanly"
+        # Our Xvfb removed its lock (another server, e.g. a concurrent test run, may own the display by now).
+        assert wait_for(lambda: lock_owner() != xvfb, 3.0), f"{lock} left behind: Xvfb was not shut down cleanly"
     finally:
         if p.poll() is None:
             p.kill()
