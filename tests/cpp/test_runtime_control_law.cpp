@@ -49,7 +49,8 @@ TEST(RuntimeControlLaw, NodeCommandsEqualCartesianVelocityControllerTickByTick) 
       cmds->push_back(*m);
     }
   } sub{&mu, &cmds};
-  lc.subscribe(channels::kWamCommand, &Sub::on, &sub);
+  // Every command is needed: a queue deep enough for this thread falling behind on a loaded host.
+  lc.subscribe(channels::kWamCommand, &Sub::on, &sub)->setQueueCapacity(10000);
   std::thread th([&] { node.run(30.0); });
 
   const RobotModel model(robot_urdf_path("wam"), "palm");

@@ -63,8 +63,9 @@ struct Rig {
   }
   explicit Rig(WamControlOptions o = {}) {
     node = std::make_unique<WamControlNode>(node_bus, with_key(o));
-    lc.subscribe(channels::kWamCommand, &Rig::on_cmd, this);
-    lc.subscribe(status_channel("psvf-wam-control"), &Rig::on_status, this);
+    // Queues deep enough for the test thread falling behind on a loaded host (LCM's default is 30).
+    lc.subscribe(channels::kWamCommand, &Rig::on_cmd, this)->setQueueCapacity(10000);
+    lc.subscribe(status_channel("psvf-wam-control"), &Rig::on_status, this)->setQueueCapacity(1000);
     thread = std::thread([this] { node->run(30.0); });
   }
   ~Rig() {

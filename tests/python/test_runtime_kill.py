@@ -64,8 +64,8 @@ def test_killing_the_controller_makes_the_hal_hold_the_arm():
         procs.start("psvf-wam-control")
         procs.start("psvf-fixture", "--c-tau", "1")
         assert wait_healthy(col, ["psvf-hal", "psvf-wam-control", "psvf-fixture"])
-        time.sleep(1.0)
-        assert abs(_speed_at(col, time.time() - 0.3, time.time()) - SPEED) < 0.15 * SPEED
+        # Moving at speed (on a loaded machine the first second may not show it yet).
+        assert wait_for(lambda: abs(_speed_at(col, time.time() - 0.3, time.time()) - SPEED) < 0.15 * SPEED, 5.0)
         holds_before = col.counters("psvf-hal").get("arm.hold_watchdog", 0)
         assert "no joint command: arm held by the device" not in col.status("psvf-hal").faults
         procs.kill("psvf-wam-control", signal.SIGKILL)
