@@ -1,5 +1,5 @@
 # psvf::intent — the goal posterior over a scene's goals (Eigen only, no I/O).
-add_library(psvf_intent STATIC
+add_library(psvf_intent
   src/intent/goal_set.cpp
   src/intent/goal_posterior.cpp
 )
@@ -10,4 +10,5 @@ target_include_directories(psvf_intent PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(psvf_intent PUBLIC psvf_core PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
 install(TARGETS psvf_intent EXPORT psvfTargets COMPONENT dev
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -12,7 +12,9 @@ with this protocol's corner mapping), records every channel with ``lcm-logger`` 
   ``PSVF_TARGET_SET`` (republished every 0.5 s) and a START event to ``PSVF_TRIAL``;
 - every 30 ms the subject's input is published on ``PSVF_GAMEPAD``; ``psvf-fixture`` filters it into
   ``PSVF_TWIST``; the palm pose (``WAM_PALM``) is tested against the target region on every message;
-- success or the timeout ends the trial (END event, zero input).
+- success or the timeout ends the trial (END event, zero input);
+- a runtime process that dies (other than the HAL) is started again at once and the trial it
+  died in is marked in the ``faults`` column of trials.csv (``RestartWatch``).
 
 The trial table, samples and manifest are the same as for ``inproc`` (files fsynced).
 """
@@ -77,6 +79,15 @@ class LcmPipeline:
         self.lc.subscribe("PSVF_TWIST", self._on_twist)
         self.lc.subscribe("TARGET_POSE", self._on_target_pose)
         self._cyl = np.full(7, np.nan)
+        #: optional ``watch() -> list[str]``, called every 50 ms while waiting: faults of the runtime
+        #: (a process that died and was restarted); they are recorded against the current trial
+        self.watch = None
+        self._last_watch = 0.0
+        self._faults: list[str] = []
+        self._scene = None
+        self.reached = -1
+        self.intents = []    #: intent_t of the current scene trial (psvf-fixture with a law)
+        self.lc.subscribe("PSVF_INTENT", self._on_intent)
 
     # -- messages
     def _on_palm(self, channel, data):
@@ -86,7 +97,11 @@ class LcmPipeline:
         self._q = q / np.linalg.norm(q)
         if self._state == RUNNING:
             now = time.monotonic() - self._t0
-            if self._inside(self._p, self._q):
+            if self._scene is not None:
+                self.reached = self._scene.reached(self._p, self._q)
+                if self.reached >= 0:
+                    self._state, self._success_time = SUCCESS, now
+            elif self._inside(self._p, self._q):
                 self._state, self._success_time = SUCCESS, now
 
     def _on_state(self, channel, data):
@@ -107,13 +122,21 @@ class LcmPipeline:
             self._phi = np.array(m.phi, float)
             self._v = np.array(m.v, float)
 
+    def _on_intent(self, channel, data):
+        m = self.t.intent_t.decode(data)
+        if m.trial_id == self._trial_id and self._state == RUNNING:
+            self.intents.append(m)
+
     def _pump_until(self, deadline: float) -> None:
         while True:
             left = deadline - time.monotonic()
             if left <= 0:
                 break
-            self.lc.handle_timeout(max(1, int(left * 1000)))
+            self.lc.handle_timeout(max(1, min(50, int(left * 1000))))
             now = time.monotonic()
+            if self.watch is not None and now - self._last_watch >= 0.05:
+                self._last_watch = now
+                self._faults.extend(self.watch())
             if self._target_set is not None and now - self._last_ts > 0.5:
                 self._publish_target_set()
             if self._state == RUNNING and now - self._t0 >= self._timeout:
@@ -140,14 +163,9 @@ class LcmPipeline:
         m.device = "psvf-experiment"
         self.lc.publish("PSVF_GAMEPAD", m.encode())
 
-    def _set_targets(self, trial_id, points, quats, c_tau) -> None:
-        m = self.t.target_set_t()
-        m.trial_id = int(trial_id)
-        m.num_points, m.points = len(points), [list(map(float, p)) for p in points]
-        m.num_orientations, m.orientations = len(quats), [list(map(float, q)) for q in quats]
-        m.c_tau = [float(c) for c in np.broadcast_to(np.asarray(c_tau, float), (6,))]
-        m.method = self.method
-        self._target_set = m
+    def _set_targets(self, trial_id, points, quats, c_tau, goals=None, law: str = "", params=None) -> None:
+        from psvf.runtime.messages import target_set
+        self._target_set = target_set(trial_id, points, quats, c_tau, self.method, goals, law, params)
         self._trial_id = int(trial_id)
         self._publish_target_set()
 
@@ -205,9 +223,13 @@ class LcmPipeline:
         self._tp, self._tq = np.asarray(target_position, float), np.asarray(target_quat, float)
         self._rr, self._ra, self._timeout = float(region_radius), float(region_angle), float(timeout)
         self._state = TIMEOUT  # not running while positioning
+        self._faults = []      # faults from here to the end of the trial are the trial's
+        self._scene = None
         tid = self.trial_id
         if not self.move_to(start_position, start_quat, 900000 + tid):
-            return False
+            # a process restarted during positioning: once more, now that it runs again
+            if not (self._faults and self.move_to(start_position, start_quat, 900000 + tid)):
+                return False
         self._set_targets(tid, boundary_points, boundary_quats, c_tau)
         self._phi[:] = 0
         self._v[:] = 0
@@ -216,6 +238,33 @@ class LcmPipeline:
         self._state = SUCCESS if self._inside(self._p, self._q) else RUNNING
         if self._state == SUCCESS:
             self._success_time = 0.0
+        self._event(self.t.trial_event_t.START)
+        return True
+
+    def begin_scene_trial(self, scene, law: str, params=None, timeout: float = 10.0, c_tau: float = 0.2) -> bool:
+        """A trial over ``scene``'s goals (psvf.scenes) with the assistance law ``law`` and its
+        ``params`` run by psvf-fixture: the palm is brought to the scene's start pose, the target set
+        carries the goals and the law; success when the palm reaches an object (``self.reached``)."""
+        if not self.wait_for_pose():
+            raise RuntimeError("lcm backend: no palm pose on WAM_PALM (is the runtime running?)")
+        self._scene = None
+        self._timeout = float(timeout)
+        self._state = TIMEOUT
+        tid = self.trial_id
+        p0, q0 = scene.start_pose
+        if not self.move_to(p0, q0, 900000 + tid):
+            return False
+        self._trial_id = int(tid)
+        self.intents = []
+        self.reached = -1
+        self._set_targets(tid, [], [], c_tau, scene.goals(), law, params)
+        self._phi[:] = 0
+        self._v[:] = 0
+        self._success_time = float("nan")
+        self._scene = scene
+        self._t0 = self._t_tick = time.monotonic()
+        self.reached = scene.reached(self._p, self._q)
+        self._state = SUCCESS if self.reached >= 0 else RUNNING
         self._event(self.t.trial_event_t.START)
         return True
 
@@ -247,6 +296,11 @@ class LcmPipeline:
     @property
     def success_time(self) -> float:
         return self._success_time
+
+    @property
+    def trial_faults(self) -> str:
+        """The runtime faults seen since the current trial began ("" when none), "; "-separated."""
+        return "; ".join(self._faults)
 
     position = property(lambda self: self._p.copy())
     quat = property(lambda self: self._q.copy())
@@ -280,6 +334,29 @@ def launch_config(cfg: Mapping, url: str):
     }, "<experiment>")
 
 
+class RestartWatch:
+    """Keeps the runtime's processes up during a session: a process of ``launcher`` that died is
+    reported (the trial it happened in is marked) and started again with the same arguments
+    (the HAL, which owns the arm, holds it meanwhile). A dead HAL or logger ends the session."""
+
+    def __init__(self, launcher, url: str):
+        from psvf.runtime import paths
+        self.launcher = launcher
+        self.argv = {p.name: [str(paths.find_binary(p.binary)), "--lcm-url", url, *p.args]
+                     for p in launcher.config.processes}
+        self.restarts: dict[str, int] = {}
+
+    def __call__(self) -> list[str]:
+        faults = []
+        for name, code in self.launcher.dead():
+            if name not in self.argv or name == "hal":
+                raise RuntimeError(f"lcm backend: {name} died (exit {code}); the session stops")
+            self.launcher._spawn(name, self.argv[name])
+            self.restarts[name] = self.restarts.get(name, 0) + 1
+            faults.append(f"{name} died (exit {code}), restarted")
+        return faults
+
+
 def _wait_healthy(launcher, pipe: LcmPipeline) -> None:
     """Waits until every process reports HEALTHY, publishing a neutral (zero) input meanwhile, as a
     connected gamepad at rest would (the fixture process is degraded without input)."""
@@ -311,33 +388,28 @@ def run_session(cfg: Mapping, out: str, resume: bool = False, progress: bool = T
     lcm = cfg.get("lcm", {})
     url = resolve_lcm_url(url, lcm.get("url"), allow_routed_ttl=allow_routed_ttl or lcm.get("allow_routed_ttl", False))
     session = Session(out, durable=True)
+    from psvf.experiment.runner import mark_interrupted
     try:
         _run_session(cfg, session, resume, progress, url)
     except KeyboardInterrupt:
         # Ctrl-C at any moment after the manifest says "running" (also before the first trial)
         # leaves a session marked interrupted, with trials.csv rebuilt.
-        if session.exists() and session.manifest().get("status") == "running":
-            session.merge_trials()
-            session.mark("interrupted")
+        mark_interrupted(session)
         raise
 
 
 def _run_session(cfg: Mapping, session, resume: bool, progress: bool, url: str) -> None:
     from tqdm import tqdm
 
-    from psvf.experiment.runner import run_subject
+    from psvf.experiment.runner import open_session, run_subject
     from psvf.runtime.launch import Launcher
     from psvf.subjects import make_subjects
 
     out = str(session.path)
     n_subj = cfg["session"]["subjects"]
-    if resume and session.exists():
-        if session.manifest()["config"] != cfg:
-            raise ValueError(f"{out}: the session was started with another configuration; resume it with the same one")
-        session.begin_resume()
-    else:
-        session.create(cfg, "lcm", [s.to_dict() for s in make_subjects(n_subj, cfg["session"]["seed"])],
-                       {"plant": "runtime (psvf-hal sim)", "lcm_url": url, "lcm_logs": []})
+    run = {} if resume else {"plant": "runtime (psvf-hal sim)", "lcm_url": url, "lcm_logs": []}
+    if not open_session(session, cfg, "lcm", resume, run, make_subjects(n_subj, cfg["session"]["seed"])):
+        return
     logdir = Path(out) / "lcm"
     logdir.mkdir(exist_ok=True)
     log = logdir / f"run_{len(list(logdir.glob('run_*.lcm'))) + 1:02d}.lcm"
@@ -357,6 +429,7 @@ def _run_session(cfg: Mapping, session, resume: bool, progress: bool, url: str) 
         launcher.start()
         pipe = LcmPipeline(cfg, url)
         _wait_healthy(launcher, pipe)
+        pipe.watch = RestartWatch(launcher, url)
         for s in range(1, n_subj + 1):
             run_subject(cfg, out, s, "runtime", _Q(), pipeline=pipe)
     finally:

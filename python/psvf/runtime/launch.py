@@ -71,6 +71,13 @@ LAUNCH_SCHEMA = sc.Table({
         "args": sc.List(sc.Str(), doc="command-line arguments"),
         "status": sc.Str(nonempty=True, doc="name on the status channel (default: the binary)"),
     }, required=("binary",)), min_len=1),
+    "supervisor": sc.Table({
+        "on_exit": sc.Str(choices=("stop", "restart"), doc="what to do when a process dies"),
+        "max_restarts": sc.Int(min=0), "restart_window": sc.Float(min=0, min_open=True),
+        "backoff": sc.Float(min=0), "backoff_max": sc.Float(min=0), "rest_timeout": sc.Float(min=0),
+        "rest_velocity": sc.Float(min=0, min_open=True),
+    }),
+    "estop": sc.Table({"key_file": sc.Str(nonempty=True, doc="the operator's key for e-stop resets")}),
     # the values are checked by target_set_from_trial
     "trial": sc.Table({k: sc.Anything() for k in
                        ("trial_id", "c_tau", "method", "points", "cube", "orientations")}),
@@ -204,8 +211,12 @@ class LaunchConfig:
         launch = data.get("launch", {})
         cfg.healthy_timeout = launch.get("healthy_timeout", cfg.healthy_timeout)
         cfg.shutdown_timeout = launch.get("shutdown_timeout", cfg.shutdown_timeout)
+        # the binaries refuse a ttl above 1 unless told it was allowed
+        routed = ["--allow-routed-ttl"] if sc.lcm_ttl(cfg.url) > 1 else []
         for name, p in data["processes"].items():
-            cfg.processes.append(ProcessSpec(name, p["binary"], list(p.get("args", [])), p.get("status", p["binary"])))
+            extra = routed if Path(p["binary"]).name in paths.BINARIES else []
+            cfg.processes.append(ProcessSpec(name, p["binary"], [*extra, *p.get("args", [])],
+                                             p.get("status", p["binary"])))
         cfg.trial = data.get("trial")
         if cfg.trial is not None:
             try:

@@ -15,6 +15,7 @@
 #include "psvf_lcm/estop_t.hpp"
 #include "psvf_lcm/fixture_vectors_t.hpp"
 #include "psvf_lcm/gamepad_t.hpp"
+#include "psvf_lcm/intent_t.hpp"
 #include "psvf_lcm/joint_command_t.hpp"
 #include "psvf_lcm/joint_state_t.hpp"
 #include "psvf_lcm/pose_t.hpp"
@@ -33,6 +34,7 @@ inline constexpr const char* kTargetSet = "PSVF_TARGET_SET";     ///< psvf_lcm::
 inline constexpr const char* kFixture = "PSVF_FIXTURE";          ///< psvf_lcm::fixture_vectors_t
 inline constexpr const char* kTrial = "PSVF_TRIAL";              ///< psvf_lcm::trial_event_t
 inline constexpr const char* kEstop = "PSVF_ESTOP";              ///< psvf_lcm::estop_t
+inline constexpr const char* kIntent = "PSVF_INTENT";            ///< psvf_lcm::intent_t, goal posterior and law used
 inline constexpr const char* kWamState = "WAM_STATE";            ///< psvf_lcm::joint_state_t
 inline constexpr const char* kWamCommand = "WAM_COMMAND";        ///< psvf_lcm::joint_command_t
 inline constexpr const char* kWamPalm = "WAM_PALM";              ///< psvf_lcm::pose_t, measured palm pose
@@ -102,6 +104,7 @@ template <> const std::vector<int>& wire_lengths<psvf_lcm::twist_cmd_t>();
 template <> const std::vector<int>& wire_lengths<psvf_lcm::pose_t>();
 template <> const std::vector<int>& wire_lengths<psvf_lcm::trial_event_t>();
 template <> const std::vector<int>& wire_lengths<psvf_lcm::estop_t>();
+template <> const std::vector<int>& wire_lengths<psvf_lcm::intent_t>();
 
 /// Decodes the encoded message `data` (`size` bytes) into `out` with the length guard and exceptions caught.
 template <class T>
@@ -124,6 +127,10 @@ inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 /// stderr), else kDefaultLcmUrl. (The Python side: psvf._schema.resolve_lcm_url.)
 std::string resolve_lcm_url(const std::string& url);
 
+/// Throws std::invalid_argument if the udpm URL `url` has a ttl above 255, or above 1 (traffic
+/// that crosses routers) without `allow_routed_ttl` (the `--allow-routed-ttl` option).
+void check_lcm_ttl(const std::string& url, bool allow_routed_ttl);
+
 /// An LCM connection with guarded, counted subscriptions.
 ///
 /// Handlers run in the thread that calls handle_until()/handle_for(). A message that
@@ -134,8 +141,9 @@ class Bus {
   /// Messages LCM queues per subscription before it drops the oldest (LCM's default is 30).
   static constexpr int kQueueCapacity = 256;
   /// \param[in] url  LCM provider URL, e.g. "udpm://239.255.76.67:7667?ttl=0" ("" = resolve_lcm_url's rule)
-  /// Throws std::runtime_error if LCM cannot be initialised.
-  explicit Bus(const std::string& url);
+  /// \param[in] allow_routed_ttl  accept a udpm ttl above 1 (see check_lcm_ttl)
+  /// Throws std::invalid_argument for a refused ttl, std::runtime_error if LCM cannot be initialised.
+  explicit Bus(const std::string& url, bool allow_routed_ttl = false);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
