@@ -34,6 +34,14 @@ def register(subparsers) -> None:
     r.add_argument("--out", type=Path, default=None, help="session directory (default: sessions/arena-<UTC time>)")
     r.add_argument("--resume", action="store_true", help="continue the session in --out")
     r.add_argument("--report", action="store_true", help="write the report when the sweep completes")
+    r.add_argument("--grasp-check", choices=["none", "physics"], default=None,
+                   help="physics: close the Barrett Hand in MuJoCo at the pose where each trial ended and record "
+                        "held (default: config [grasp_check] method, none)")
+    r.add_argument("--view", action="store_true",
+                   help="stream the trial being run to a browser view (psvf view); runs in-process with one worker")
+    r.add_argument("--view-port", type=int, default=8080, help="port of the --view (default 8080, next free if busy)")
+    r.add_argument("--view-speed", type=float, default=1.0,
+                   help="--view: run at this multiple of real time (default 1; 0: as fast as it runs)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
     rep = sub.add_parser("report", help="write report.md and the figures of a session")
@@ -73,12 +81,20 @@ def _run(args) -> int:
     from psvf.arena.executors import make_executor
     from psvf.arena.session import ArenaSession
     from psvf.arena.sweep import run_sweep
+    from psvf.arena.trial import run_batch
     for k in ("subjects", "trials", "seeds", "batch", "workers"):
         v = getattr(args, k)
         if v is not None and v < 1:
             raise ValueError(f"--{k} must be >= 1, got {v}")
     if args.resume and args.out is None:
         raise ValueError("--resume needs --out DIR")
+    if args.view:
+        if args.executor != "local":
+            raise ValueError("--view streams in-process trials: it cannot be used with --executor ray")
+        if args.workers not in (None, 1):
+            raise ValueError(f"--view runs in-process with one worker, got --workers {args.workers}")
+        if not args.view_speed >= 0:
+            raise ValueError(f"--view-speed must be >= 0, got {args.view_speed}")
     sweep = _sweep_args(args)
     if args.resume and ArenaSession(args.out).exists() and args.config is None:
         # resume with the session's own config; options given now must agree with it
@@ -87,19 +103,35 @@ def _run(args) -> int:
         for k, v in sweep.items():
             if v is not None:
                 cfg["sweep"][k] = v
+        if args.grasp_check is not None and args.grasp_check != cfg.get("grasp_check", {}).get("method", "none"):
+            raise ValueError(f"--grasp-check {args.grasp_check}: the session in {args.out} was run with "
+                             f"grasp_check.method = {cfg.get('grasp_check', {}).get('method', 'none')!r}")
         validate(cfg)
     else:
         cfg = load_config(args.config, sweep)
+        if args.grasp_check is not None:
+            cfg.setdefault("grasp_check", {})["method"] = args.grasp_check
     out = args.out or Path("sessions") / time.strftime("arena-%Y%m%dT%H%M%SZ", time.gmtime())
-    ex = make_executor(args.executor, args.workers, args.address)
+    ex = make_executor(args.executor, 1 if args.view else args.workers, args.address)
+    view, task = None, run_batch
+    if args.view:
+        from psvf.arena.view import ArenaStream
+        from psvf.view import stream_view
+        view = stream_view(port=args.view_port)
+        print(f"psvf arena: streaming to the view at http://127.0.0.1:{view.port}", flush=True)
+        task = functools.partial(run_batch, observer=ArenaStream(view.publish, speed=args.view_speed))
     t0 = time.perf_counter()
     try:
-        sess = run_sweep(cfg, out, ex, resume=args.resume, progress=not args.quiet)
+        sess = run_sweep(cfg, out, ex, resume=args.resume, progress=not args.quiet, task=task)
     finally:
         ex.close()
+        if view is not None:
+            view.stop()
     rows = sess.rows()
     n = max(1, len(rows))
-    print(f"arena session {out}: {len(rows)} trials, success {sum(r['success'] for r in rows) / n:.0%}, "
+    held = [r["held"] for r in rows if r["held"] == r["held"]]    # NaN: not checked
+    hold = f", held {sum(held) / len(held):.0%} of {len(held)} checked" if held else ""
+    print(f"arena session {out}: {len(rows)} trials, success {sum(r['success'] for r in rows) / n:.0%}{hold}, "
           f"{time.perf_counter() - t0:.1f} s")
     if args.report:
         from psvf.arena.report import write_report

@@ -98,6 +98,8 @@ def validate(cfg: Mapping[str, Any]) -> None:
     _check(0 <= b["tuning_change_deg"] <= 90, f"users.bmi.tuning_change_deg must be in [0, 90], got {b['tuning_change_deg']!r}")
     for k in ("bin", "calibration_s", "calibration_tau", "calibration_scale"):
         _check(b[k] > 0, f"users.bmi.{k} must be > 0, got {b[k]!r}")
+    gm = cfg.get("grasp_check", {}).get("method", "none")
+    _check(gm in ("none", "physics"), f"grasp_check.method must be 'none' or 'physics', got {gm!r}")
     p = cfg["posterior"]
     _check(p["beta"] > 0, f"posterior.beta must be > 0, got {p['beta']}")
     _check(0 < p["gamma"] <= 1, f"posterior.gamma must be in (0, 1], got {p['gamma']}")

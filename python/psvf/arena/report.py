@@ -126,6 +126,28 @@ def headline(rows: Sequence[Mapping], laws, users,
     return "\n".join(lines)
 
 
+def reach_and_hold(rows: Sequence[Mapping], laws, users) -> str | None:
+    """Markdown table law × user kind of success by reaching and by holding (``--grasp-check
+    physics``), over the trials whose object psvf.physics models; None when no trial was checked."""
+    checked = [r for r in rows if np.isfinite(float(r["held"]))]
+    if not checked:
+        return None
+    lines = ["| law | user | checked trials | reached | held | held among reached | drop | collision |",
+             "|---|---|---|---|---|---|---|---|"]
+    for user in users:
+        for law in laws:
+            rs = [r for r in checked if r["law"] == law and r["user"] == user]
+            if not rs:
+                continue
+            reached = np.array([r["success"] for r in rs], bool)
+            held = np.array([r["held"] for r in rs]) > 0.5
+            among = f"{held[reached].mean():.0%}" if reached.any() else "–"
+            out = [r["grasp_outcome"] for r in rs]
+            lines.append(f"| {law} | {user} | {len(rs)} | {reached.mean():.0%} | {held.mean():.0%} | {among} | "
+                         f"{out.count('drop') / len(rs):.0%} | {out.count('collision') / len(rs):.0%} |")
+    return "\n".join(lines)
+
+
 def _p(p: float) -> str:
     if not np.isfinite(p):
         return "–"
@@ -242,6 +264,16 @@ def write_report(directory) -> Path:
            "![success vs agency](success_vs_agency.png)", "", "![time to success](time_to_success.png)", ""]
     if ex is not None:
         out += ["![example trials](example_trials.png)", ""]
+    hold = reach_and_hold(rows, laws, users)
+    if hold is not None:
+        n_unmod = sum(1 for r in rows if not np.isfinite(float(r["held"])))
+        out += ["## Reaching and holding (grasp check: physics)", "",
+                "At the end of every trial the Barrett Hand closed in MuJoCo at the palm pose where the trial "
+                "ended, on the object it reached (or the intended one when it reached none); held: the object "
+                "stayed within the check's tolerances under gravity and the shake (docs/arena.md). Over the "
+                "checked trials" + (f"; {n_unmod} trials on objects psvf.physics does not model (the box, "
+                                    "cylinders of other dimensions) have no held" if n_unmod else "") + ".", "",
+                hold, ""]
     out += ["## Law × scene × user kind", ""]
     metrics = list(TABLE_METRICS)
     for scene in scenes:

@@ -34,7 +34,7 @@ KIND = SessionKind(
     key=KEY,
     int_columns=frozenset({"subject", "trial", "seed", "intended", "reached", "success", "correct_object",
                            "wrong_object"}),
-    str_columns=frozenset({"scene", "user", "law"}),
+    str_columns=frozenset({"scene", "user", "law", "grasp_outcome"}),
     table="trials.csv",
     record_name=_name,
 )

@@ -35,19 +35,26 @@ import numpy as np
 
 from psvf import scoring
 from psvf.arena import users as users_mod
+from psvf.experiment.grasp_check import METHODS
+from psvf.experiment.grasp_check import method as grasp_method
 from psvf.sim import RUNNING
 from psvf.subjects import make_subjects
 
 __all__ = ["TrialSpec", "KEY", "METRICS", "COLUMNS", "run_trial", "run_trial_samples", "intended_object",
-           "stream", "run_batch"]
+           "stream", "run_batch", "grasp_at_end", "GRASP_CHECKS"]
 
 #: Columns that identify a trial.
 KEY = ("scene", "user", "subject", "trial", "seed", "law")
 #: Per-trial metrics (defined in docs/arena.md).
 METRICS = ("success", "correct_object", "wrong_object", "time_to_success", "path_length", "trans_dev",
            "rot_dev", "agency", "disagreement", "override")
+#: The end-of-trial grasp check (``[grasp_check] method``, docs/arena.md): ``held`` 1/0 (NaN when not
+#: checked or the object has no physics model) and ``grasp_outcome`` ("held", "drop", "collision", "").
+GRASP = ("held", "grasp_outcome")
 #: Every column of a row, in CSV order.
-COLUMNS = (*KEY, "intended", "reached", *METRICS)
+COLUMNS = (*KEY, "intended", "reached", *METRICS, *GRASP)
+#: ``[grasp_check] method`` values (as the experiment's).
+GRASP_CHECKS = METHODS
 
 PLANTS = {"wam": "wam", "palm": "kinematic"}
 
@@ -145,11 +152,15 @@ def _diag(pipe, name: str) -> float:
     return x if x >= 0.0 else float("nan")
 
 
-def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | None]:
+def run_trial_samples(spec: TrialSpec, observer=None) -> tuple[dict, dict[str, np.ndarray] | None]:
     """Runs the trial; returns its row and, when ``spec.record``, the samples: per input period
     ``time`` (T,), ``position`` (T, 3), ``quat`` (T, 4), ``phi`` (T, 6), ``v`` (T, 6),
     ``posterior`` (T, G), ``alpha`` (T,), ``c_tau`` (T,) (the state at the period's start, the
-    command of that period); ``intended`` and ``reached`` scalars."""
+    command of that period); ``intended`` and ``reached`` scalars.
+
+    ``observer`` (e.g. :class:`psvf.arena.view.ArenaStream`) only reads: ``begin(spec, scene, law,
+    pipeline)`` after the start, ``tick(pipeline, law)`` after every period, ``end(spec, row,
+    pipeline)``; the row does not depend on it."""
     cfg = spec.config
     t = cfg["timing"]
     scene = _scene(spec.scene)
@@ -169,6 +180,8 @@ def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | No
     pipe = _pipeline(cfg["sweep"]["plant"], float(t["input_period"]), int(t["control_rate"]))
     if not pipe.begin_trial(scene, law, float(t["timeout"])):
         raise RuntimeError(f"{spec.key}: the plant cannot reach the scene's start pose")
+    if observer is not None:
+        observer.begin(spec, scene, law, pipe)
     rec = {k: [] for k in ("time", "position", "quat", "phi", "v", "posterior", "alpha", "c_tau")}
     p, q = pipe.position, pipe.quat
     state = pipe.state
@@ -177,6 +190,8 @@ def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | No
         rec["position"].append(p)
         rec["quat"].append(q)
         state = pipe.step(user(p, q))
+        if observer is not None:
+            observer.tick(pipe, law)
         rec["phi"].append(pipe.phi)
         rec["v"].append(pipe.v)
         if spec.record:
@@ -189,6 +204,12 @@ def run_trial_samples(spec: TrialSpec) -> tuple[dict, dict[str, np.ndarray] | No
     reached = int(pipe.reached)
     t_success = float(pipe.success_time) if reached >= 0 else float("nan")
     row = _row(spec, intended, reached, t_success, rec, p0, q0, aim)
+    held, outcome = float("nan"), ""
+    if grasp_method(cfg) == "physics":
+        held, outcome = grasp_at_end(scene.objects[reached if reached >= 0 else intended], p, q)
+    row.update(held=held, grasp_outcome=outcome)
+    if observer is not None:
+        observer.end(spec, row, pipe)
     if not spec.record:
         return row, None
     samples = {k: np.asarray(v, float) for k, v in rec.items()}
@@ -202,9 +223,41 @@ def run_trial(spec: TrialSpec) -> dict:
     return run_trial_samples(spec)[0]
 
 
-def run_batch(specs) -> list[tuple[dict, dict | None]]:
+def run_batch(specs, observer=None) -> list[tuple[dict, dict | None]]:
     """Runs specs in order (the executors' unit of work)."""
-    return [run_trial_samples(s) for s in specs]
+    return [run_trial_samples(s, observer) for s in specs]
+
+
+def physics_object(obj) -> tuple[str, np.ndarray] | None:
+    """The :mod:`psvf.physics` model of a scene object and the world position of that model's frame
+    (the mug: its frame, bottom centre; the cylinder: its centre), or None when psvf.physics has no
+    model of it (a box, or a cylinder of other dimensions than the experiment's)."""
+    if obj.kind == "mug":
+        return "mug", np.asarray(obj.position, float)
+    if obj.kind == "cylinder":
+        from psvf.physics import load_config
+        c = load_config().cylinder
+        if np.isclose(obj.dims["radius"], c.radius) and np.isclose(obj.dims["height"], c.height):
+            return "cylinder", np.asarray(obj.position, float) + [0.0, 0.0, 0.5 * float(obj.dims["height"])]
+    return None
+
+
+def grasp_at_end(obj, p, q) -> tuple[float, str]:
+    """Closes the Barrett Hand in MuJoCo on ``obj`` (a SceneObject) at the palm pose (p, q) (world;
+    scene palm frames are the hand frame of :mod:`psvf.physics`: z the palm normal, x the thumb).
+    Returns (held 1.0/0.0, outcome); (NaN, "") when psvf.physics cannot model the object."""
+    from scipy.spatial.transform import Rotation
+
+    from psvf.physics import check_grasp
+    model = physics_object(obj)
+    if model is None:
+        return float("nan"), ""
+    name, origin = model
+    r_obj = Rotation.from_euler("z", float(obj.yaw))
+    pos = r_obj.inv().apply(np.asarray(p, float) - origin)
+    quat = (r_obj.inv() * Rotation.from_quat(np.asarray(q, float))).as_quat()
+    r = check_grasp(pos, quat, object=name)
+    return float(r.outcome == "held"), r.outcome
 
 
 def _row(spec, intended, reached, t_success, rec, p0, q0, aim) -> dict:
