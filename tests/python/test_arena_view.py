@@ -87,3 +87,15 @@ def test_cli_view_errors(capsys, tmp_path):
     assert "--view runs in-process with one worker" in capsys.readouterr().err
     assert main(["arena", "run", "--view", "--view-speed", "-1", "--out", str(tmp_path / "x")]) == 2
     assert "--view-speed must be >= 0" in capsys.readouterr().err
+
+
+def test_cli_run_with_a_live_view_gives_the_rows_of_a_run_without(tmp_path, capsys):
+    import os
+    tiny = ["--scenes", "single", "--laws", "psvf,blend", "--users", "gamepad", "--subjects", "1", "--trials", "1",
+            "--plant", "palm", "--quiet"]
+    port = 20000 + os.getpid() % 10000      # a private port; the next free one is taken if it is busy
+    assert main(["arena", "run", *tiny, "--view", "--view-speed", "0", "--view-port", str(port),
+                 "--out", str(tmp_path / "v")]) == 0
+    assert "streaming to the view at http://127.0.0.1:" in capsys.readouterr().out
+    assert main(["arena", "run", *tiny, "--workers", "1", "--out", str(tmp_path / "p")]) == 0
+    assert (tmp_path / "v" / "trials.csv").read_bytes() == (tmp_path / "p" / "trials.csv").read_bytes()
