@@ -228,6 +228,31 @@ TEST(Greedy, FixedSizeFastPathMatchesGenericImplementation) {
   }
 }
 
+TEST(Cone, FixedSizeFastPathMatchesGenericImplementation) {
+  std::mt19937 gen(9);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(-3.0, 3.0);
+  psvf::ConeProjector fast(6, 500), generic(6, 500);
+  generic.set_fixed_size_fast_path(false);
+  VectorXd a(6), b(6);
+  for (int t = 0; t < 300; ++t) {
+    const int m = (t * 13) % 500;
+    MatrixXd d = MatrixXd::NullaryExpr(6, m, [&] { return nd(gen); });
+    if (t % 2) d.bottomRows(3).setZero();            // rank-deficient: columns in a 3-d subspace
+    if (t % 3 == 0)
+      for (int j = 0; j < m; ++j) d.col(j) *= std::pow(10.0, ud(gen));  // lengths over 6 decades
+    VectorXd phi = VectorXd::NullaryExpr(6, [&] { return nd(gen); });
+    if (t % 5 == 0) phi *= 1e120;                    // the rescaled path (‖φ‖ out of range)
+    ASSERT_EQ(fast.project(phi, d, a), Status::kOk);
+    ASSERT_EQ(generic.project(phi, d, b), Status::kOk);
+    ASSERT_EQ(fast.num_active(), generic.num_active());
+    for (int k = 0; k < fast.num_active(); ++k) EXPECT_EQ(fast.active()[k], generic.active()[k]);
+    EXPECT_LT((a - b).norm(), 1e-12 * phi.norm());
+    EXPECT_LT((fast.lambda().head(m) - generic.lambda().head(m)).norm(),
+              1e-12 * std::max(1.0, generic.lambda().head(m).norm()));
+  }
+}
+
 TEST(Cone, KktConditionsOnRandomCases) {
   std::mt19937 gen(5);
   std::normal_distribution<double> nd;

@@ -42,26 +42,33 @@ ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
 
 // Least squares on the passive columns by twice-iterated modified Gram–Schmidt QR:
 // z = argmin ‖A_P z − b‖. Returns false when the passive columns are (numerically) dependent.
-bool ConeProjector::solve_passive(const Eigen::Ref<const Eigen::MatrixXd>& a,
-                                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+// N is the command dimension when fixed (6, the twist fast path) or Eigen::Dynamic.
+template <int N>
+bool ConeProjector::solve_passive(const double* a_data, Eigen::Index outer_stride, int m,
+                                  const double* b_data) noexcept {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, Eigen::Dynamic>;
+  const Eigen::Map<const Mat, 0, Eigen::OuterStride<>> a(a_data, n_, m, Eigen::OuterStride<>(outer_stride));
+  const Eigen::Map<const Vec> b(b_data, n_);
+  Eigen::Map<Mat> q(q_.data(), n_, n_);
   const int k = num_passive_;
   for (int i = 0; i < k; ++i) {
     const int j = passive_[static_cast<size_t>(i)];
-    auto qi = q_.col(i);
+    auto qi = q.col(i);
     qi = a.col(j);
     for (int l = 0; l < i; ++l) r_(l, i) = 0.0;
     for (int pass = 0; pass < 2; ++pass)
       for (int l = 0; l < i; ++l) {
-        const double c = q_.col(l).dot(qi);
+        const double c = q.col(l).dot(qi);
         r_(l, i) += c;
-        qi.noalias() -= c * q_.col(l);
+        qi.noalias() -= c * q.col(l);
       }
     const double len = qi.norm();
     if (!(len > kRankTol * colnorm_[j])) return false;
     r_(i, i) = len;
     qi /= len;
   }
-  for (int i = 0; i < k; ++i) qtb_[i] = q_.col(i).dot(b);
+  for (int i = 0; i < k; ++i) qtb_[i] = q.col(i).dot(b);
   for (int i = k - 1; i >= 0; --i) {
     double s = qtb_[i];
     for (int l = i + 1; l < k; ++l) s -= r_(i, l) * z_[l];
@@ -70,28 +77,17 @@ bool ConeProjector::solve_passive(const Eigen::Ref<const Eigen::MatrixXd>& a,
   return true;
 }
 
-Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
-                              const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
-                              Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
-  PSVF_NO_MALLOC_SCOPE();
-  iterations_ = 0;
-  num_passive_ = 0;
-  num_columns_ = 0;
-  const bool shape_ok = phi.size() == n_ && delta_star.rows() == n_ && phi_delta.size() == n_;
-  phi_delta.setZero();
-  if (!shape_ok) return Status::kBadShape;
-  if (delta_star.cols() > capacity_) return Status::kOverCapacity;
-  if (!phi.allFinite()) return Status::kNonFinite;
-  // φ_Δ and λ are homogeneous of degree 1 in φ: solve for b = φ·2^−e when ‖φ‖ would over- or
-  // underflow, and scale back at the end.
-  const int e = detail::command_exponent(phi);
-  if (e != 0) detail::scale_by_power_of_two(phi, -e, phi_scaled_);
-  const Eigen::Ref<const Eigen::VectorXd> b =
-      e != 0 ? Eigen::Ref<const Eigen::VectorXd>(phi_scaled_) : phi;
-
-  const int m = static_cast<int>(delta_star.cols());
-  lambda_.head(m).setZero();
-  if (m == 0) return Status::kOk;
+// The active-set iterations for a fixed (N = 6, the twist fast path) or dynamic command
+// dimension; b = φ·2^−e. Sets solved when λ and the residual b − δ*λ are to be read back.
+template <int N>
+Status ConeProjector::run_cone(const double* b_data, const double* delta_data, Eigen::Index outer_stride,
+                               int m, bool& solved) noexcept {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, Eigen::Dynamic>;
+  const Eigen::Map<const Mat, 0, Eigen::OuterStride<>> delta_star(delta_data, n_, m,
+                                                                    Eigen::OuterStride<>(outer_stride));
+  const Eigen::Map<const Vec> b(b_data, n_);
+  Eigen::Map<Vec> residual(residual_.data(), n_);
   auto colnorm = colnorm_.head(m);
   auto scale = scale_.head(m);
   auto grad = grad_.head(m);
@@ -100,16 +96,17 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   num_columns_ = m;
   const double b_norm = b.norm();
   if (b_norm == 0.0) return Status::kOk;
+  solved = true;
   // 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.
   scale = (colnorm.array() > kZeroLength).select(colnorm.array().inverse(), 0.0);
   std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
-  residual_ = b;
+  residual = b;
   double r_norm = b_norm;
   const int max_iter = 3 * (n_ + m) + 30;
 
   while (iterations_ < max_iter && num_passive_ < n_) {
     // Most positive normalised gradient g_j/‖d_j‖ = d_j·r/‖d_j‖ among the zero coefficients.
-    grad.noalias() = delta_star.transpose() * residual_;
+    grad.noalias() = delta_star.transpose() * residual;
     Eigen::Index top = 0;
     const double best = grad.cwiseProduct(scale).maxCoeff(&top);
     // KKT satisfied: no zero coefficient whose column makes an angle < 90° − 1e-12 rad with the
@@ -127,7 +124,8 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
     bool first = true;
     while (iterations_ < max_iter) {
       ++iterations_;
-      if (!solve_passive(delta_star, b)) {  // t is numerically in the span: optimal already
+      // t is numerically in the span: optimal already
+      if (!solve_passive<N>(delta_data, outer_stride, m, b_data)) {
         --num_passive_;
         in_passive_[t] = 0;
         scale[t] = 1.0 / colnorm[t];
@@ -177,20 +175,48 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
       num_passive_ = w;
       if (w == 0) break;
     }
-    residual_ = b;
+    residual = b;
     for (int i = 0; i < num_passive_; ++i)
-      residual_.noalias() -= x_[i] * delta_star.col(passive_[static_cast<size_t>(i)]);
+      residual.noalias() -= x_[i] * delta_star.col(passive_[static_cast<size_t>(i)]);
     if (converged) break;
-    const double new_norm = residual_.norm();
+    const double new_norm = residual.norm();
     if (!(new_norm < r_norm)) break;  // no progress (rounding level): the residual only decreases
     r_norm = new_norm;
   }
+  return Status::kOk;
+}
+
+Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                              const Eigen::Ref<const Eigen::MatrixXd>& delta_star,
+                              Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
+  PSVF_NO_MALLOC_SCOPE();
+  iterations_ = 0;
+  num_passive_ = 0;
+  num_columns_ = 0;
+  const bool shape_ok = phi.size() == n_ && delta_star.rows() == n_ && phi_delta.size() == n_;
+  phi_delta.setZero();
+  if (!shape_ok) return Status::kBadShape;
+  if (delta_star.cols() > capacity_) return Status::kOverCapacity;
+  if (!phi.allFinite()) return Status::kNonFinite;
+  // φ_Δ and λ are homogeneous of degree 1 in φ: solve for b = φ·2^−e when ‖φ‖ would over- or
+  // underflow, and scale back at the end.
+  const int e = detail::command_exponent(phi);
+  if (e != 0) detail::scale_by_power_of_two(phi, -e, phi_scaled_);
+  const int m = static_cast<int>(delta_star.cols());
+  lambda_.head(m).setZero();
+  if (m == 0) return Status::kOk;
+  const double* b = e != 0 ? phi_scaled_.data() : phi.data();
+  bool solved = false;
+  const Status st = n_ == 6 && fast_path_
+                        ? run_cone<6>(b, delta_star.data(), delta_star.outerStride(), m, solved)
+                        : run_cone<Eigen::Dynamic>(b, delta_star.data(), delta_star.outerStride(), m, solved);
+  if (!solved) return st;
   for (int i = 0; i < num_passive_; ++i)
     lambda_[passive_[static_cast<size_t>(i)]] = e != 0 ? std::ldexp(x_[i], e) : x_[i];
   if (e == 0) {
     phi_delta = phi - residual_;
   } else {
-    residual_ = b - residual_;
+    residual_ = phi_scaled_ - residual_;
     detail::scale_by_power_of_two(residual_, e, phi_delta);
   }
   return Status::kOk;

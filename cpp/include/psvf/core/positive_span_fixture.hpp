@@ -121,9 +121,16 @@ class ConeProjector {
   int n() const noexcept { return n_; }
   int capacity() const noexcept { return capacity_; }
 
+  /// For n = 6 a fixed-size implementation is used (on by default); false forces the generic
+  /// one (same results to rounding; exists so that tests and the benchmark can compare the two).
+  void set_fixed_size_fast_path(bool on) noexcept { fast_path_ = on; }
+
  private:
-  bool solve_passive(const Eigen::Ref<const Eigen::MatrixXd>& a,
-                     const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  template <int N>
+  Status run_cone(const double* b, const double* delta, Eigen::Index outer_stride, int m,
+                  bool& solved) noexcept;
+  template <int N>
+  bool solve_passive(const double* a, Eigen::Index outer_stride, int m, const double* b) noexcept;
   int n_;
   int capacity_;
   int iterations_ = 0;
@@ -142,6 +149,7 @@ class ConeProjector {
   Eigen::VectorXd phi_scaled_;  // n, φ·2^−e when |φ| is outside [1e-100, 1e100]
   std::vector<int> passive_;    // n
   std::vector<char> in_passive_;  // capacity
+  bool fast_path_ = true;
 };
 
 /// The Positive-Span Virtual Fixture (paper eq. 2): v = φ_Δ + c_τ ⊙ (φ − φ_Δ).
