@@ -43,6 +43,9 @@ ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
 // Least squares on the passive columns by twice-iterated modified Gram–Schmidt QR:
 // z = argmin ‖A_P z − b‖. Returns false when the passive columns are (numerically) dependent.
 // N is the command dimension when fixed (6, the twist fast path) or Eigen::Dynamic.
+// Columns 0..qr_valid_−1 of Q, R and Qᵀb are kept from the previous call: they depend only on the
+// passive columns up to their own position, which the caller has left in place (it lowers
+// qr_valid_ to the first position it changes), so they are exactly what a recomputation gives.
 template <int N>
 bool ConeProjector::solve_passive(const double* a_data, Eigen::Index outer_stride, int m,
                                   const double* b_data) noexcept {
@@ -52,7 +55,7 @@ bool ConeProjector::solve_passive(const double* a_data, Eigen::Index outer_strid
   const Eigen::Map<const Vec> b(b_data, n_);
   Eigen::Map<Mat> q(q_.data(), n_, n_);
   const int k = num_passive_;
-  for (int i = 0; i < k; ++i) {
+  for (int i = qr_valid_; i < k; ++i) {
     const int j = passive_[static_cast<size_t>(i)];
     auto qi = q.col(i);
     qi = a.col(j);
@@ -64,11 +67,15 @@ bool ConeProjector::solve_passive(const double* a_data, Eigen::Index outer_strid
         qi.noalias() -= c * q.col(l);
       }
     const double len = qi.norm();
-    if (!(len > kRankTol * colnorm_[j])) return false;
+    if (!(len > kRankTol * colnorm_[j])) {
+      qr_valid_ = i;
+      return false;
+    }
     r_(i, i) = len;
     qi /= len;
   }
-  for (int i = 0; i < k; ++i) qtb_[i] = q.col(i).dot(b);
+  for (int i = qr_valid_; i < k; ++i) qtb_[i] = q.col(i).dot(b);
+  qr_valid_ = k;
   for (int i = k - 1; i >= 0; --i) {
     double s = qtb_[i];
     for (int l = i + 1; l < k; ++l) s -= r_(i, l) * z_[l];
@@ -102,6 +109,7 @@ Status ConeProjector::run_cone(const double* b_data, const double* delta_data, E
   std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
   residual = b;
   double r_norm = b_norm;
+  qr_valid_ = 0;
   const int max_iter = 3 * (n_ + m) + 30;
 
   while (iterations_ < max_iter && num_passive_ < n_) {
@@ -127,6 +135,7 @@ Status ConeProjector::run_cone(const double* b_data, const double* delta_data, E
       // t is numerically in the span: optimal already
       if (!solve_passive<N>(delta_data, outer_stride, m, b_data)) {
         --num_passive_;
+        qr_valid_ = std::min(qr_valid_, num_passive_);
         in_passive_[t] = 0;
         scale[t] = 1.0 / colnorm[t];
         converged = true;
@@ -142,6 +151,7 @@ Status ConeProjector::run_cone(const double* b_data, const double* delta_data, E
       if (first && z_[num_passive_ - 1] <= 0.0) {
         // The entering column cannot carry weight: its gradient was at the noise level.
         --num_passive_;
+        qr_valid_ = std::min(qr_valid_, num_passive_);
         in_passive_[t] = 0;
         scale[t] = 1.0 / colnorm[t];
         converged = true;
@@ -164,6 +174,7 @@ Status ConeProjector::run_cone(const double* b_data, const double* delta_data, E
         const double xi = x_[i] + alpha * (z_[i] - x_[i]);
         const int j = passive_[static_cast<size_t>(i)];
         if (i == hit || xi <= 0.0) {
+          qr_valid_ = std::min(qr_valid_, i);  // every later position moves
           in_passive_[j] = 0;
           scale[j] = 1.0 / colnorm[j];
           continue;

@@ -136,6 +136,7 @@ class ConeProjector {
   int iterations_ = 0;
   int num_passive_ = 0;
   int num_columns_ = 0;
+  int qr_valid_ = 0;            // leading passive columns whose Q, R, Qᵀb are current
   Eigen::VectorXd lambda_;      // capacity
   Eigen::VectorXd colnorm_;     // capacity, column lengths
   Eigen::VectorXd scale_;       // capacity, 1/‖d_j‖ for selectable columns, 0 otherwise
