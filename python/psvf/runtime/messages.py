@@ -30,7 +30,7 @@ CHANNELS = {
 }
 #: Any psvf_lcm message (the classes are typed by the stubs the build writes beside them).
 Message = Union[
-    psvf_lcm.estop_t, psvf_lcm.fixture_vectors_t, psvf_lcm.gamepad_t, psvf_lcm.joint_command_t,
+    psvf_lcm.estop_t, psvf_lcm.fixture_vectors_t, psvf_lcm.gamepad_t, psvf_lcm.intent_t, psvf_lcm.joint_command_t,
     psvf_lcm.joint_state_t, psvf_lcm.pose_t, psvf_lcm.status_t, psvf_lcm.target_set_t,
     psvf_lcm.trial_event_t, psvf_lcm.twist_cmd_t,
 ]
