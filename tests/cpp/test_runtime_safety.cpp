@@ -3,6 +3,8 @@
 // 500 Hz) and the fixture (twists), and reads the joint commands.
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -61,16 +63,26 @@ struct Rig {
     for (int i = 0; i < 32; ++i) k[i] = static_cast<uint8_t>(7 * i + 1);
     return k;
   }
+  int saved_policy = SCHED_OTHER;
+  sched_param saved_param{};
   explicit Rig(WamControlOptions o = {}) {
     node = std::make_unique<WamControlNode>(node_bus, with_key(o));
     // Queues deep enough for the test thread falling behind on a loaded host (LCM's default is 30).
     lc.subscribe(channels::kWamCommand, &Rig::on_cmd, this)->setQueueCapacity(10000);
     lc.subscribe(status_channel("psvf-wam-control"), &Rig::on_status, this)->setQueueCapacity(1000);
-    thread = std::thread([this] { node->run(30.0); });
+    // As deployed (psvf-hal --realtime at 80, psvf-wam-control --realtime at 70) where the host
+    // grants SCHED_FIFO; the same bounds are asserted under normal scheduling where it does not.
+    pthread_getschedparam(pthread_self(), &saved_policy, &saved_param);
+    enable_realtime(80);
+    thread = std::thread([this] {
+      enable_realtime(70);
+      node->run(30.0);
+    });
   }
   ~Rig() {
     node->request_stop();
     thread.join();
+    pthread_setschedparam(pthread_self(), saved_policy, &saved_param);
   }
   void on_cmd(const lcm::ReceiveBuffer*, const std::string&, const Cmd* m) {
     std::lock_guard<std::mutex> l(mu);
@@ -318,10 +330,13 @@ TEST(RuntimeSafety, JointLimitsAreEnforced) {
   ASSERT_GT(c.size(), 100u);
   for (const auto& m : c) EXPECT_LE(m.velocity_desired[3], 0.0);
   expect_safe(c, r.model);
-  // A joint state beyond the limits (+0.2 rad tolerance) is not trusted.
+  // A joint state beyond the limits (+0.2 rad tolerance) is not trusted: no command answers one.
+  // (Answers to the in-range states above may still be on their way when the host is loaded.)
   r.q[3] = r.model.q_max()[3] + 0.5;
+  const int64_t last_in_range = r.seq;
   r.run_for(50);
-  EXPECT_TRUE(r.take().empty());
+  c = r.take();
+  EXPECT_TRUE(std::none_of(c.begin(), c.end(), [&](const Cmd& m) { return m.state_seq > last_in_range; }));
   r.run_for(300);
   EXPECT_GE(r.counter("drop.WAM_STATE.out_of_range"), 20);
 }

@@ -2,6 +2,7 @@
 binaries, and collecting decoded messages in a background thread."""
 from __future__ import annotations
 
+import shutil
 import signal
 import subprocess
 import threading
@@ -16,6 +17,29 @@ def private_url() -> str:
     """A multicast URL on a port of its own, so concurrent test runs do not hear each other:
     outside the kernel's ephemeral range, and a new port whenever the probe bind fails."""
     return ports.private_url()
+
+
+def _realtime_available() -> bool:
+    """True if this host grants SCHED_FIFO (what `--realtime` asks for): probed with chrt."""
+    chrt = shutil.which("chrt")
+    if chrt is None:
+        return False
+    try:
+        return subprocess.run([chrt, "-f", "10", "true"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, timeout=5).returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+#: The arm's processes run real-time in a deployment (DESIGN.md's safety rules assume it); the
+#: tests of the safety deadlines start them so where the host allows it, and assert the same
+#: bounds under normal scheduling where it does not.
+REALTIME = _realtime_available()
+
+
+def realtime_args() -> tuple[str, ...]:
+    """`("--realtime",)` where SCHED_FIFO is available, else nothing."""
+    return ("--realtime",) if REALTIME else ()
 
 
 class Procs:

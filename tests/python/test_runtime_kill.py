@@ -5,7 +5,7 @@ import time
 
 import numpy as np
 
-from runtime_support import Collector, Procs, palm_speed, private_url, wait_for, wait_healthy
+from runtime_support import Collector, Procs, palm_speed, private_url, realtime_args, wait_for, wait_healthy
 
 SPEED = 0.1  # m/s: full stick up with c_tau = 1 and no target set (v = phi)
 
@@ -20,8 +20,9 @@ def test_killing_the_fixture_stops_the_palm_and_restart_resumes():
     procs, col = Procs(url), Collector(url, "WAM_PALM|WAM_COMMAND|PSVF_STATUS_.*|PSVF_TWIST")
     fixture_args = ("--c-tau", "1", "--period", "0.03")
     try:
-        procs.start("psvf-hal", "--positioner", "none", "--input", "sim", "--input-axes", "1,0,0,0,0,0")
-        procs.start("psvf-wam-control")
+        procs.start("psvf-hal", "--positioner", "none", "--input", "sim", "--input-axes", "1,0,0,0,0,0",
+                    *realtime_args())
+        procs.start("psvf-wam-control", *realtime_args())
         procs.start("psvf-fixture", *fixture_args)
         assert wait_healthy(col, ["psvf-hal", "psvf-wam-control", "psvf-fixture"])
         time.sleep(1.0)
@@ -60,19 +61,22 @@ def test_killing_the_controller_makes_the_hal_hold_the_arm():
     url = private_url()
     procs, col = Procs(url), Collector(url, "WAM_PALM|WAM_STATE|PSVF_STATUS_.*")
     try:
-        procs.start("psvf-hal", "--positioner", "none", "--input", "sim", "--input-axes", "1,0,0,0,0,0")
-        procs.start("psvf-wam-control")
+        procs.start("psvf-hal", "--positioner", "none", "--input", "sim", "--input-axes", "1,0,0,0,0,0",
+                    *realtime_args())
+        procs.start("psvf-wam-control", *realtime_args())
         procs.start("psvf-fixture", "--c-tau", "1")
         assert wait_healthy(col, ["psvf-hal", "psvf-wam-control", "psvf-fixture"])
         # Moving at speed (on a loaded machine the first second may not show it yet).
         assert wait_for(lambda: abs(_speed_at(col, time.time() - 0.3, time.time()) - SPEED) < 0.15 * SPEED, 5.0)
         holds_before = col.counters("psvf-hal").get("arm.hold_watchdog", 0)
         assert "no joint command: arm held by the device" not in col.status("psvf-hal").faults
+        t_kill = time.time()  # just before the signal: the bound is counted from the kill
         procs.kill("psvf-wam-control", signal.SIGKILL)
-        t_kill = time.time()
         time.sleep(0.5)
         # The palm pose comes from the controller, so watch the joints: all still within 100 ms.
-        states = [(t, m) for t, m in col.get("WAM_STATE") if t >= t_kill]
+        # Each state is timed by the HAL's own stamp (when it measured it), not by when this
+        # test's collector thread got to it.
+        states = [(m.utime * 1e-6, m) for _, m in col.get("WAM_STATE") if m.utime * 1e-6 >= t_kill]
         t_still = next(t for t, m in states if max(abs(v) for v in m.velocity) < 0.01)
         assert t_still - t_kill < 0.1, f"joints still after {1e3 * (t_still - t_kill):.0f} ms"
         late = [m for t, m in states if t > t_still]

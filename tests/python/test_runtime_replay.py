@@ -10,7 +10,7 @@ import lcm
 import psvf_lcm
 
 from psvf.runtime import messages
-from runtime_support import Collector, Procs, private_url, wait_for
+from runtime_support import Collector, Procs, private_url, realtime_args, wait_for
 
 
 def _gamepad(k):
@@ -34,12 +34,14 @@ def test_replay_republishes_the_logged_gamepad_with_its_timing(tmp_path):
     procs, col = Procs(url), Collector(url, "PSVF_GAMEPAD")
     try:
         procs.start("psvf-hal", "--arm", "none", "--positioner", "none", "--input", "replay",
-                    "--input-log", str(log_path))
+                    "--input-log", str(log_path), *realtime_args())
         assert wait_for(lambda: len({tuple(m.axes) for _, m in col.get("PSVF_GAMEPAD")}) >= 10, 5.0)
         got = col.get("PSVF_GAMEPAD")
+        # Each sample timed by the HAL's stamp of when it published it (its utime), not by when
+        # this test's collector thread got to it.
         firsts = {}
-        for t, m in got:
-            firsts.setdefault(m.axes[0], t)
+        for _, m in got:
+            firsts.setdefault(m.axes[0], m.utime * 1e-6)
         assert sorted(firsts) == [round(0.1 * k, 3) for k in range(10)]
         times = [firsts[round(0.1 * k, 3)] for k in range(10)]
         gaps = [b - a for a, b in zip(times, times[1:])]
