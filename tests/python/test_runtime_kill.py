@@ -25,14 +25,15 @@ def test_killing_the_fixture_stops_the_palm_and_restart_resumes():
         procs.start("psvf-wam-control", *realtime_args())
         procs.start("psvf-fixture", *fixture_args)
         assert wait_healthy(col, ["psvf-hal", "psvf-wam-control", "psvf-fixture"])
-        time.sleep(1.0)
-        now = time.time()
-        moving = _speed_at(col, now - 0.3, now)
-        assert abs(moving - SPEED) < 0.15 * SPEED, moving
+        # Moving at speed (on a loaded machine the first second may not show it yet).
+        assert wait_for(lambda: abs(_speed_at(col, time.time() - 0.3, time.time()) - SPEED) < 0.15 * SPEED, 5.0), \
+            _speed_at(col, time.time() - 0.3, time.time())
 
+        t_kill = time.time()  # just before the signal: the bound is counted from the kill
         procs.kill("psvf-fixture", signal.SIGKILL)
-        t_kill = time.time()
         time.sleep(0.6)
+        # The watchdog counts from the last twist the fixture sent (its own stamp).
+        t_last_twist = max(m.utime for _, m in col.get("PSVF_TWIST")) * 1e-6
         speeds = [(t, v) for t, v in palm_speed(col.get("WAM_PALM")) if t >= t_kill - 0.05]
         # Stopped: below 5 % of the motion speed, and staying there.
         threshold = 0.05 * SPEED
@@ -40,8 +41,8 @@ def test_killing_the_fixture_stops_the_palm_and_restart_resumes():
         assert still, "palm never stopped"
         t_stop = next(t for t, v in speeds if v < threshold and all(w < threshold for s, w in speeds if s >= t))
         assert t_stop - t_kill <= 0.150, f"palm stopped {1e3 * (t_stop - t_kill):.0f} ms after the kill"
-        assert t_stop - t_kill >= 0.05  # it was moving until the watchdog fired, not stopped by chance
-        modes = [m.mode for t, m in col.get("WAM_COMMAND") if t > t_kill + 0.2]
+        assert t_stop - t_last_twist >= 0.05  # it was moving until the watchdog fired, not stopped by chance
+        modes = [m.mode for _, m in col.get("WAM_COMMAND") if m.utime * 1e-6 > t_kill + 0.2]  # the controller's stamp
         assert modes and set(modes) == {0}  # MODE_HOLD
 
         procs.start("psvf-fixture", *fixture_args)
