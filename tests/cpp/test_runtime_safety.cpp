@@ -143,6 +143,19 @@ struct Rig {
     }
     for (int i = 0; i < 20; ++i) lc.handleTimeout(1);
   }
+  /// Handles the bus until the command answering state `seq` is in (at most `timeout_ms`): on a
+  /// loaded host the node's answers to the last states can still be on their way after run_for.
+  bool await_answer(int64_t seq, int timeout_ms = 1000) {
+    const auto until = Clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (Clock::now() < until) {
+      {
+        std::lock_guard<std::mutex> l(mu);
+        if (!cmds.empty() && cmds.back().state_seq >= seq) return true;
+      }
+      lc.handleTimeout(1);
+    }
+    return false;
+  }
   std::vector<Cmd> take() {
     std::lock_guard<std::mutex> l(mu);
     std::vector<Cmd> out;
@@ -324,10 +337,13 @@ TEST(RuntimeSafety, JointLimitsAreEnforced) {
   // A twist that needs the elbow to move in both signs over time: just check no velocity
   // pushes joint 4 further up, and torques/velocities stay in their limits.
   const std::array<double, 6> a{0.05, 0.05, 0.05, 0.2, 0, 0}, b{-0.05, -0.05, -0.05, -0.2, 0, 0};
+  const int64_t first = r.seq + 1;
   r.run_for(150, &a);
   r.run_for(150, &b);
+  const bool answered = r.await_answer(r.seq);
   auto c = r.take();
-  ASSERT_GT(c.size(), 100u);
+  const int64_t published = r.seq - first + 1;
+  ASSERT_GT(c.size(), 100u) << "answers to " << published << " states (last answered: " << answered << ")";
   for (const auto& m : c) EXPECT_LE(m.velocity_desired[3], 0.0);
   expect_safe(c, r.model);
   // A joint state beyond the limits (+0.2 rad tolerance) is not trusted: no command answers one.
