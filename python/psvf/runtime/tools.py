@@ -131,15 +131,27 @@ def main_record(args) -> int:
 
     cmd = record_command(args.output, resolve_lcm_url(args.lcm_url, allow_routed_ttl=args.allow_routed_ttl),
                          args.channels)
+    from .launch import child_setup_for_this_process
+
     print(f"[psvf record] {' '.join(cmd)} (Ctrl-C to stop)", file=sys.stderr)
-    child = subprocess.Popen(cmd)
+    # The handlers are in place before the logger starts, so a signal at any moment is forwarded
+    # (or stops us before the logger exists); the logger also dies with this process.
+    state: dict = {"child": None, "stop": False}
 
     def forward(signum, frame):
-        if child.poll() is None:
+        state["stop"] = True
+        child = state["child"]
+        if child is not None and child.poll() is None:
             child.send_signal(signal.SIGINT)
 
     old = {s: signal.signal(s, forward) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
+        if state["stop"]:
+            return 0
+        child = subprocess.Popen(cmd, preexec_fn=child_setup_for_this_process())
+        state["child"] = child
+        if state["stop"] and child.poll() is None:  # a signal while the logger was starting
+            child.send_signal(signal.SIGINT)
         while True:
             try:
                 rc = child.wait()
