@@ -1,6 +1,7 @@
 // Test harness for lcm-spy (tests/python/test_runtime_spy.py): runs the real lcm.spy.Spy window
 // (headless under Xvfb) with psvf_lcm.jar on the class path, lets it listen for a while, opens
-// the decoded viewer of one channel, saves a screenshot, and prints what Spy decoded per channel:
+// the decoded viewer of one channel (Spy's own viewer, handed to the channel once it is in its
+// window), saves a screenshot, and prints what Spy decoded per channel:
 //   CHANNEL <name> <decoded class or -> <messages received> <decode errors>
 // It sits in package lcm.spy to read Spy's channel table.
 package lcm.spy;
@@ -25,8 +26,21 @@ public class SpyCheck {
       SwingUtilities.invokeAndWait(() -> {
         ChannelData cd = spy.channelMap.get(viewChannel);
         if (cd != null) {
-          spy.createViewer(cd);
-          if (cd.viewerFrame != null) cd.viewerFrame.setBounds(805, 0, 470, 420);  // beside the channel list
+          // Spy.createViewer(cd) stores the new ObjectPanel in cd.viewer before it puts it in its
+          // window, and Spy's receive thread meanwhile hands each message of the channel to
+          // cd.viewer.setObject, which looks up the panel's window: a message arriving in that
+          // gap throws a NullPointerException that Spy counts as an undecodable message on the
+          // viewed channel. So the viewer is built on a stand-in for the channel and given to
+          // the channel only once it is in its window.
+          ChannelData building = new ChannelData();
+          building.name = cd.name;
+          building.cls = cd.cls;
+          building.last = cd.last;
+          building.last_utime = cd.last_utime;
+          spy.createViewer(building);
+          building.viewerFrame.setBounds(805, 0, 470, 420);  // beside the channel list
+          cd.viewerFrame = building.viewerFrame;
+          cd.viewer = building.viewer;
         }
       });
     }
