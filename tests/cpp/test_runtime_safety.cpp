@@ -490,7 +490,27 @@ TEST(RuntimeSafety, HalAppliesOnlyAnswersToItsOwnRecentStates) {
   auto arm = std::make_unique<hal::SimWam>();
   const Eigen::VectorXd tau_max = arm->limits().tau_max;
   HalNode node(bus, std::move(arm), nullptr, nullptr, HalOptions{});
+  // This thread runs the HAL's loop: as deployed (psvf-hal --realtime at 80) where the host grants
+  // SCHED_FIFO, so that a late command is applied within its command_timeout of 20 ms.
+  struct Realtime {
+    int policy = SCHED_OTHER;
+    sched_param param{};
+    Realtime() {
+      pthread_getschedparam(pthread_self(), &policy, &param);
+      enable_realtime(80);
+    }
+    ~Realtime() { pthread_setschedparam(pthread_self(), policy, &param); }
+  } realtime;
   lcm::LCM lc(url);
+  // Each command must reach the HAL in the period of the state it was sent after: one delivered
+  // a period late would answer the next state (a "future" seq + 1 would then be current). The
+  // test sees each command on the HAL's own bus, in the same dispatch as the HAL's handler.
+  int64_t commands_seen = 0;
+  bus.subscribe<Cmd>(channels::kWamCommand, [&](const Cmd&, int64_t) {
+    ++commands_seen;
+    return Reject::kNone;
+  });
+  int64_t commands_sent = 0;
   auto command = [&](int64_t state_seq) {
     Cmd c{};
     c.utime = now_utime();
@@ -501,13 +521,16 @@ TEST(RuntimeSafety, HalAppliesOnlyAnswersToItsOwnRecentStates) {
     c.position_desired.assign(7, 0.0);
     c.velocity_desired.assign(7, 0.0);
     lc.publish(channels::kWamCommand, &c);
+    ++commands_sent;
   };
   auto period = [&](int64_t state_seq_offset, int64_t& seq) {
     node.tick();
     ++seq;  // the state just published
     command(seq + state_seq_offset);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    bus.handle_pending();
+    const int64_t give_up = monotonic_ns() + 2'000'000'000;  // a lost datagram fails, not hangs
+    while (commands_seen < commands_sent && monotonic_ns() < give_up) bus.handle_until(monotonic_ns() + 100'000);
+    ASSERT_EQ(commands_seen, commands_sent) << "a command was not delivered within 2 s";
   };
   int64_t seq = 0;
   int sent = 0;
