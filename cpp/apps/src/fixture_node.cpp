@@ -11,8 +11,7 @@
 
 namespace psvf::bus {
 
-using detail::bad_option;
-using detail::ns_to_us;
+using detail::run_fixed_rate;
 
 FixtureNode::FixtureNode(Bus& bus, hal::CornerMapping mapping, FixtureOptions options)
     : bus_(bus), mapping_(std::move(mapping)), opt_(std::move(options)),
@@ -249,21 +248,16 @@ bool FixtureNode::tick() {
 }
 
 void FixtureNode::run(double max_seconds) {
-  const int64_t period = static_cast<int64_t>(opt_.period * 1e9);
-  const int64_t start = monotonic_ns();
-  int64_t next = start;
-  status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
-  while (!stop_requested() && !stop_) {
-    next += period;
-    bus_.handle_until(next);
-    tick();
-    // Healthy once it is producing twists; waiting for a pose or input is reported as degraded.
-    int8_t st = faults_.empty() ? psvf_lcm::status_t::HEALTHY : psvf_lcm::status_t::DEGRADED;
-    status_.maybe_publish(st, rate_.rate(), faults_);
-    const int64_t now = monotonic_ns();
-    if (now - next > 10 * period) next = now;
-    if (max_seconds > 0.0 && double(now - start) * 1e-9 >= max_seconds) break;
-  }
+  run_fixed_rate(
+      status_, stop_, opt_.period, max_seconds,
+      [this](int64_t next) {
+        bus_.handle_until(next);
+        tick();
+        // Healthy once it is producing twists; waiting for a pose or input is reported as degraded.
+        int8_t st = faults_.empty() ? psvf_lcm::status_t::HEALTHY : psvf_lcm::status_t::DEGRADED;
+        status_.maybe_publish(st, rate_.rate(), faults_);
+      },
+      [] {});
   status_.maybe_publish(psvf_lcm::status_t::STOPPING, rate_.rate(), {}, true);
 }
 

@@ -9,16 +9,17 @@
 
 namespace psvf::bus {
 
-using detail::bad_option;
+using detail::check_interval;
+using detail::check_period;
 using detail::ns_to_us;
+using detail::run_fixed_rate;
 
 namespace {
 void check_hal_options(const HalOptions& o) {
   const std::string w = "HalNode";
-  if (!(o.period > 0.0 && o.period <= 0.1)) bad_option(w, "period must be in (0, 0.1] s", o.period);
+  check_period(w, o.period);
   // The device keeps a late joint command at most this long, then holds by itself.
-  if (!(o.command_timeout >= 0.0 && o.command_timeout <= 0.1))
-    bad_option(w, "command_timeout must be in [0, 0.1] s", o.command_timeout);
+  check_interval(w, "command_timeout", o.command_timeout, 0.0, 0.1, true, "s");
 }
 // The channels only one HAL may publish: those of the devices it runs.
 std::vector<std::string> hal_roles(bool arm, bool positioner, bool input) {
@@ -200,23 +201,15 @@ void HalNode::tick() {
 }
 
 void HalNode::run(double max_seconds) {
-  const int64_t period = static_cast<int64_t>(opt_.period * 1e9);
-  const int64_t start = monotonic_ns();
-  int64_t next = start;
-  status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
-  while (!stop_requested() && !stop_) {
-    next += period;
-    bus_.handle_until(next - 150'000);
-    sleep_until(next, 100'000);
-    bus_.handle_pending();
-    tick();
-    const int64_t now = monotonic_ns();
-    if (now - next > 10 * period) {  // far behind (suspended): skip, do not burst
-      bus_.counters().add("overruns");
-      next = now;
-    }
-    if (max_seconds > 0.0 && double(now - start) * 1e-9 >= max_seconds) break;
-  }
+  run_fixed_rate(
+      status_, stop_, opt_.period, max_seconds,
+      [this](int64_t next) {
+        bus_.handle_until(next - 150'000);
+        sleep_until(next, 100'000);
+        bus_.handle_pending();
+        tick();
+      },
+      [this] { bus_.counters().add("overruns"); });
   // The arm is left holding (a real backend: the pucks' own hold, safe with no further calls).
   std::vector<std::string> last;
   if (arm_) {

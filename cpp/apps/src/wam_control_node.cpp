@@ -10,15 +10,17 @@
 namespace psvf::bus {
 
 using detail::bad_option;
+using detail::check_interval;
+using detail::check_period;
 using detail::ns_to_us;
+using detail::run_loop;
 
 namespace {
 void check_wam_control_options(const WamControlOptions& o) {
   const std::string w = "WamControlNode";
-  if (!(o.period > 0.0 && o.period <= 0.1)) bad_option(w, "period must be in (0, 0.1] s", o.period);
+  check_period(w, o.period);
   // DESIGN.md: no valid command for 100 ms -> hold. The option may tighten the rule, not relax it.
-  if (!(o.twist_timeout > 0.0 && o.twist_timeout <= 0.1))
-    bad_option(w, "twist_timeout must be in (0, 0.1] s", o.twist_timeout);
+  check_interval(w, "twist_timeout", o.twist_timeout, 0.0, 0.1, false, "s");
   if (!(o.max_twist_age >= 0.0 && std::isfinite(o.max_twist_age)))
     bad_option(w, "max_twist_age must be finite and >= 0 s (0 = not checked)", o.max_twist_age);
   if (!(o.twist_limits.max_linear > 0.0 && std::isfinite(o.twist_limits.max_linear)))
@@ -34,8 +36,7 @@ void check_wam_control_options(const WamControlOptions& o) {
   }
   if (!(o.joint_margin >= 0.0 && std::isfinite(o.joint_margin)))
     bad_option(w, "joint_margin must be finite and >= 0 rad", o.joint_margin);
-  if (!(o.velocity_fraction > 0.0 && o.velocity_fraction <= 1.0))
-    bad_option(w, "velocity_fraction must be in (0, 1]", o.velocity_fraction);
+  check_interval(w, "velocity_fraction", o.velocity_fraction, 0.0, 1.0, false, "");
   if (!(o.brake_time_constant >= 2.0 * o.period && std::isfinite(o.brake_time_constant)))
     bad_option(w, "brake_time_constant must be finite and >= two control periods (" +
                       std::to_string(2.0 * o.period) + " s)",
@@ -236,9 +237,7 @@ Reject WamControlNode::on_state(const psvf_lcm::joint_state_t& m, int64_t) {
 }
 
 void WamControlNode::run(double max_seconds) {
-  const int64_t start = monotonic_ns();
-  status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
-  while (!stop_requested() && !stop_) {
+  run_loop(status_, stop_, max_seconds, [this] {
     bus_.handle_until(monotonic_ns() + 20'000'000);
     const int64_t now = monotonic_ns();
     faults_.clear();
@@ -247,8 +246,8 @@ void WamControlNode::run(double max_seconds) {
     // Healthy = running and able to control; holding for lack of a twist is normal.
     int8_t st = faults_.empty() ? psvf_lcm::status_t::HEALTHY : psvf_lcm::status_t::DEGRADED;
     status_.maybe_publish(st, rate_.rate(), faults_);
-    if (max_seconds > 0.0 && double(now - start) * 1e-9 >= max_seconds) break;
-  }
+    return now;
+  });
   status_.maybe_publish(psvf_lcm::status_t::STOPPING, rate_.rate(), {}, true);
   stats_.write_json(opt_.stats_file, bus_.counters(), opt_.period * 1e6);
 }
