@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the runtime tests that talk over real LCM.
+#include <lcm/lcm-cpp.hpp>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -10,6 +11,9 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
+
+#include "psvf/bus/nodes.hpp"
 
 /// Lowest private test port (below: well-known and registered services).
 inline constexpr int kLowestTestPort = 10000;
@@ -56,3 +60,50 @@ inline int test_port() {
 
 /// An LCM URL on a private port of its own, so concurrent test runs on one host do not hear each other.
 inline std::string test_url() { return "udpm://239.255.76.67:" + std::to_string(test_port()) + "?ttl=0"; }
+
+/// A FixtureNode (six-axis corner mapping, 0.1 m/s and 0.5 rad/s per corner) on a private bus of
+/// its own, and an LCM client that feeds it palm poses, gamepad input and other messages and
+/// records the twists it publishes.
+struct FixtureRig {
+  std::string url = test_url();
+  psvf::bus::Bus bus{url};
+  psvf::bus::FixtureNode node;
+  lcm::LCM lc{url};
+  std::vector<psvf_lcm::twist_cmd_t> twists;
+
+  explicit FixtureRig(psvf::bus::FixtureOptions o = {})
+      : node(bus, psvf::hal::CornerMapping::sixaxis(0.1, 0.5), std::move(o)) {
+    lc.subscribe(psvf::bus::channels::kTwist, &FixtureRig::on_twist, this);
+  }
+  void on_twist(const lcm::ReceiveBuffer*, const std::string&, const psvf_lcm::twist_cmd_t* m) { twists.push_back(*m); }
+  /// Publishes `m` on `channel` and delivers it to the node.
+  template <class T>
+  void send(const char* channel, const T& m) {
+    lc.publish(channel, &m);
+    bus.handle_until(psvf::bus::monotonic_ns() + 20'000'000);
+  }
+  /// A palm pose on WAM_PALM, stamped now.
+  void pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q = Eigen::Quaterniond::Identity()) {
+    psvf_lcm::pose_t m{};
+    m.utime = psvf::bus::now_utime();
+    for (int i = 0; i < 3; ++i) m.position[i] = p[i];
+    m.orientation[0] = q.x();
+    m.orientation[1] = q.y();
+    m.orientation[2] = q.z();
+    m.orientation[3] = q.w();
+    send(psvf::bus::channels::kWamPalm, m);
+  }
+  /// A gamepad sample on the gamepad channel, stamped now.
+  void gamepad(const std::vector<double>& axes) {
+    psvf_lcm::gamepad_t m{};
+    m.utime = psvf::bus::now_utime();
+    m.num_axes = int(axes.size());
+    m.axes = axes;
+    send(psvf::bus::channels::kGamepad, m);
+  }
+  /// Handles the client's messages, 2 ms at a time and at most 50 times, until `done()`.
+  template <class Done>
+  void receive_until(Done done) {
+    for (int i = 0; i < 50 && !done(); ++i) lc.handleTimeout(2);
+  }
+};

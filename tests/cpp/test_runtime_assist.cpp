@@ -2,7 +2,6 @@
 // the goals it carries (the same psvf::assist object as in process), publishes intent_t, keeps its
 // posterior when the same set is republished, and refuses a bad law or bad parameters.
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <vector>
 
@@ -14,43 +13,15 @@ using namespace psvf::bus;
 
 namespace {
 
-struct Rig {
-  std::string url = test_url();
-  Bus bus{url};
-  FixtureNode node{bus, hal::CornerMapping::sixaxis(0.1, 0.5), FixtureOptions{}};
-  lcm::LCM lc{url};
-  std::vector<psvf_lcm::twist_cmd_t> twists;
+struct Rig : FixtureRig {
   std::vector<psvf_lcm::intent_t> intents;
 
-  Rig() {
-    lc.subscribe(channels::kTwist, &Rig::on_twist, this);
-    lc.subscribe(channels::kIntent, &Rig::on_intent, this);
-  }
-  void on_twist(const lcm::ReceiveBuffer*, const std::string&, const psvf_lcm::twist_cmd_t* m) { twists.push_back(*m); }
+  Rig() { lc.subscribe(channels::kIntent, &Rig::on_intent, this); }
   void on_intent(const lcm::ReceiveBuffer*, const std::string&, const psvf_lcm::intent_t* m) { intents.push_back(*m); }
-  template <class T>
-  void send(const char* channel, const T& m) {
-    lc.publish(channel, &m);
-    bus.handle_until(monotonic_ns() + 20'000'000);
-  }
-  void pose(const Eigen::Vector3d& p) {
-    psvf_lcm::pose_t m{};
-    m.utime = now_utime();
-    for (int i = 0; i < 3; ++i) m.position[i] = p[i];
-    m.orientation[3] = 1.0;
-    send(channels::kWamPalm, m);
-  }
-  void gamepad(const std::vector<double>& axes) {
-    psvf_lcm::gamepad_t m{};
-    m.utime = now_utime();
-    m.num_axes = int(axes.size());
-    m.axes = axes;
-    send(channels::kGamepad, m);
-  }
   bool tick() {
     const std::size_t n = twists.size(), k = intents.size();
     const bool published = node.tick();
-    for (int i = 0; i < 50 && (twists.size() == n || (node.law() && intents.size() == k)); ++i) lc.handleTimeout(2);
+    receive_until([&] { return twists.size() != n && !(node.law() && intents.size() == k); });
     return published;
   }
 };

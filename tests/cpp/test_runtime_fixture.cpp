@@ -2,7 +2,6 @@
 // δ* from the palm pose and the trial's target set ([δ_t* δ_r*] or coordinated 6-D), c_τ and
 // method from the target set, stale input → zero command, no pose → no twist.
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 #include <unistd.h>
 
 #include <cmath>
@@ -17,50 +16,21 @@ using namespace psvf::bus;
 
 namespace {
 
-struct Rig {
-  std::string url = test_url();
-  Bus bus{url};
-  FixtureNode node;
-  lcm::LCM lc{url};
-  std::vector<psvf_lcm::twist_cmd_t> twists;
+struct Rig : FixtureRig {
   std::vector<psvf_lcm::fixture_vectors_t> fixtures;
 
-  explicit Rig(FixtureOptions o = {}) : node(bus, hal::CornerMapping::sixaxis(0.1, 0.5), o) {
-    lc.subscribe(channels::kTwist, &Rig::on_twist, this);
+  explicit Rig(FixtureOptions o = {}) : FixtureRig(std::move(o)) {
     lc.subscribe(channels::kFixture, &Rig::on_fixture, this);
   }
-  void on_twist(const lcm::ReceiveBuffer*, const std::string&, const psvf_lcm::twist_cmd_t* m) { twists.push_back(*m); }
   void on_fixture(const lcm::ReceiveBuffer*, const std::string&, const psvf_lcm::fixture_vectors_t* m) {
     fixtures.push_back(*m);
-  }
-  template <class T>
-  void send(const char* channel, const T& m) {
-    lc.publish(channel, &m);
-    bus.handle_until(monotonic_ns() + 20'000'000);  // deliver to the node
-  }
-  void pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-    psvf_lcm::pose_t m{};
-    m.utime = now_utime();
-    for (int i = 0; i < 3; ++i) m.position[i] = p[i];
-    m.orientation[0] = q.x();
-    m.orientation[1] = q.y();
-    m.orientation[2] = q.z();
-    m.orientation[3] = q.w();
-    send(channels::kWamPalm, m);
-  }
-  void gamepad(const std::vector<double>& axes) {
-    psvf_lcm::gamepad_t m{};
-    m.utime = now_utime();
-    m.num_axes = int(axes.size());
-    m.axes = axes;
-    send(channels::kGamepad, m);
   }
   /// One tick; returns true if a twist (and its fixture vectors) came back.
   bool tick() {
     const std::size_t n = twists.size();
     const bool published = node.tick();
-    for (int i = 0; i < 50 && twists.size() == n; ++i) lc.handleTimeout(2);
-    for (int i = 0; i < 50 && fixtures.size() < twists.size(); ++i) lc.handleTimeout(2);
+    receive_until([&] { return twists.size() != n; });
+    receive_until([&] { return fixtures.size() >= twists.size(); });
     EXPECT_EQ(published, twists.size() > n);
     return twists.size() > n;
   }
