@@ -9,7 +9,8 @@ message names the file, the dotted key and, where the TOML text says it, the lin
     configs/runtime/sim.toml:4: launch.healty_timeout: unknown key (did you mean 'healthy_timeout'?)
 
 ``load_toml(path, schema)`` reads, parses and checks in one call; a TOML syntax error becomes a
-``ConfigError`` naming the file and the line. ``lcm_url(url)`` parses and checks an LCM provider
+``ConfigError`` naming the file and the line. ``sections_schema`` and ``from_section`` map a
+config's tables to dataclasses (a key per field) and back. ``lcm_url(url)`` parses and checks an LCM provider
 URL; ``resolve_lcm_url(...)`` is the one rule by which every command picks the bus.
 """
 from __future__ import annotations
@@ -26,7 +27,7 @@ from typing import Any
 
 __all__ = [
     "ConfigError", "Spec", "Table", "MapOf", "Int", "Float", "Str", "Bool", "List", "OneOf",
-    "Anything", "check", "parse_toml", "load_toml", "key_lines", "did_you_mean",
+    "Anything", "check", "parse_toml", "load_toml", "key_lines", "did_you_mean", "sections_schema", "from_section",
     "DEFAULT_LCM_URL", "LCM_TABLE", "lcm_url", "lcm_ttl", "resolve_lcm_url",
 ]
 
@@ -385,6 +386,23 @@ def load_toml(path: str | Path, schema: Spec | None = None) -> dict:
         raise ConfigError(f"cannot read: {e}", str(path)) from None
     data = parse_toml(text, str(path))
     return check(data, schema, str(path), text) if schema is not None else data
+
+
+def sections_schema(sections: Mapping[str, type], spec_of: Callable[[str, str, Any], Spec | None]) -> Table:
+    """A schema of one table per section (name -> dataclass) with a key per field of that
+    dataclass, specified by ``spec_of(section, field name, field default)`` (None: the field is not
+    a key of the config)."""
+    from dataclasses import fields
+
+    return Table({section: Table({f.name: spec for f in fields(cls)
+                                  if (spec := spec_of(section, f.name, f.default)) is not None})
+                  for section, cls in sections.items()})
+
+
+def from_section(cls: type, values: Mapping[str, Any], **extra):
+    """The dataclass ``cls`` from a checked section's ``values`` (lists as tuples) and ``extra``;
+    keys the section leaves out take the dataclass's defaults."""
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}, **extra)
 
 
 # ------------------------------------------------------------------ LCM URLs

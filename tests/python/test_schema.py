@@ -1,4 +1,5 @@
 """psvf._schema (config checking, LCM URLs, the bus rule) and the config resolver by name."""
+import dataclasses
 import shutil
 import subprocess
 import sys
@@ -10,7 +11,7 @@ import pytest
 
 import psvf._resources as res
 from psvf._schema import (DEFAULT_LCM_URL, Bool, ConfigError, Float, Int, List, MapOf, OneOf, Str, Table,
-                          check, key_lines, lcm_url, load_toml, resolve_lcm_url)
+                          check, from_section, key_lines, lcm_url, load_toml, resolve_lcm_url, sections_schema)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -156,6 +157,31 @@ def test_arrays_of_tables_name_the_element_and_its_line(tmp_path):
     with pytest.raises(ConfigError) as e:
         load_toml(p, schema)
     assert str(e.value) == f"{p}:10: objects[2].nmae: unknown key (did you mean 'name'?)"
+
+
+def test_sections_of_dataclasses_one_key_per_field(tmp_path):
+    @dataclasses.dataclass(frozen=True)
+    class Arm:
+        mass: float = 1.0
+        links: int = 3
+        origin: tuple = (0.0, 0.0, 0.0)
+        derived: float = 2.0   # not a key of the config
+
+    schema = sections_schema({"arm": Arm}, lambda section, name, default: None if name == "derived" else
+                             List(Float(), length=3) if isinstance(default, tuple) else
+                             Int(min=1) if isinstance(default, int) else Float(min=0))
+    assert set(schema.fields) == {"arm"} and set(schema.fields["arm"].fields) == {"mass", "links", "origin"}
+    p = _write(tmp_path, "[arm]\nmass = 2\norigin = [1, 2, 3]\n")
+    arm = from_section(Arm, load_toml(p, schema)["arm"], derived=5.0)
+    assert arm == Arm(mass=2.0, links=3, origin=(1.0, 2.0, 3.0), derived=5.0)
+    assert isinstance(arm.origin, tuple) and from_section(Arm, {}) == Arm()
+    p.write_text("[arm]\nmass = 2\nlinsk = 4\n")
+    with pytest.raises(ConfigError) as e:
+        load_toml(p, schema)
+    assert str(e.value) == f"{p}:3: arm.linsk: unknown key (did you mean 'links'?)"
+    p.write_text("[arm]\nderived = 1.0\n")
+    with pytest.raises(ConfigError, match=r":2: arm.derived: unknown key"):
+        load_toml(p, schema)
 
 
 @pytest.mark.parametrize("url", [

@@ -4,7 +4,7 @@ Every length is in metres and every angle in radians.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -108,7 +108,9 @@ _RANGES = {
 _SECTIONS = {"mug": MugConfig, "hand": HandConfig, "generator": GeneratorConfig, "sim": SimConfig}
 
 
-def _spec_of(default):
+def _spec_of(section: str, name: str, default):
+    if name in _RANGES[section]:
+        return _RANGES[section][name]
     if isinstance(default, bool):
         return sc.Bool()
     if isinstance(default, int):
@@ -121,10 +123,7 @@ def _spec_of(default):
 
 
 #: Every key a grasp config may hold.
-SCHEMA = sc.Table({
-    name: sc.Table({f.name: _RANGES[name].get(f.name) or _spec_of(f.default) for f in fields(cls)})
-    for name, cls in _SECTIONS.items()
-})
+SCHEMA = sc.sections_schema(_SECTIONS, _spec_of)
 
 
 def load_config(path: str | Path | None = None) -> GraspConfig:
@@ -133,6 +132,4 @@ def load_config(path: str | Path | None = None) -> GraspConfig:
     file, the key and its line."""
     path = resolve_config("grasp", path) if path is not None else DEFAULT_CONFIG
     data = sc.load_toml(path, SCHEMA)
-    return GraspConfig(**{name: cls(**{k: tuple(v) if isinstance(v, list) else v
-                                       for k, v in data.get(name, {}).items()})
-                          for name, cls in _SECTIONS.items()})
+    return GraspConfig(**{name: sc.from_section(cls, data.get(name, {})) for name, cls in _SECTIONS.items()})

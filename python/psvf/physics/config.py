@@ -6,7 +6,7 @@ sees one mug and one cylinder.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import _schema as sc
@@ -120,7 +120,9 @@ _ANY_SIGN = {"gravity", "palm_to_hand_rotvec_deg"}
 _FROM_ELSEWHERE = {"cylinder": {"radius", "height"}}
 
 
-def _spec(name: str, default):
+def _spec(section: str, name: str, default):
+    if name in _FROM_ELSEWHERE.get(section, ()):
+        return None
     if isinstance(default, tuple):
         return sc.List(sc.Float(), length=len(default))
     if isinstance(default, int) and not isinstance(default, bool):
@@ -129,10 +131,7 @@ def _spec(name: str, default):
 
 
 #: The schema of the physics config, from the dataclasses' fields (unknown keys are errors).
-SCHEMA = sc.Table({
-    section: sc.Table({f.name: _spec(f.name, f.default) for f in fields(cls)
-                       if f.name not in _FROM_ELSEWHERE.get(section, ())})
-    for section, cls in _SECTIONS.items()})
+SCHEMA = sc.sections_schema(_SECTIONS, _spec)
 
 
 def load_config(path: str | Path | None = None, experiment_config: str | Path | None = None) -> PhysicsConfig:
@@ -144,12 +143,11 @@ def load_config(path: str | Path | None = None, experiment_config: str | Path | 
     """
     p = shipped_file(DEFAULT_CONFIG) if path is None else resolve_config("physics", path)
     data = sc.load_toml(p, SCHEMA)
-    tup = lambda d: {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}  # noqa: E731
-    parts = {name: cls(**tup(data.get(name, {}))) for name, cls in _SECTIONS.items() if name != "cylinder"}
+    parts = {name: sc.from_section(cls, data.get(name, {})) for name, cls in _SECTIONS.items() if name != "cylinder"}
     from ..experiment.config import load_config as load_experiment
     ws = load_experiment(experiment_config)["workspace"]
-    cyl = CylinderParams(**data.get("cylinder", {}), radius=float(ws["cylinder_radius"]),
-                         height=float(ws["cylinder_height"]))
+    cyl = sc.from_section(CylinderParams, data.get("cylinder", {}), radius=float(ws["cylinder_radius"]),
+                          height=float(ws["cylinder_height"]))
     hand = parts["hand"]
     if hand.palm_mass <= 0:
         raise sc.ConfigError(f"hand: the finger masses exceed hand_mass {hand.hand_mass}", str(p))
