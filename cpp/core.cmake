@@ -1,4 +1,10 @@
-# psvf::core — Eigen only, no I/O.
+# psvf::core — Eigen only, no I/O. xsimd (header-only, for a vectorised arc tangent) is included by
+# sources only, never by an installed header: a build dependency, not one of the installed package.
+# Found by its header: Debian's xsimd config links an `xtl` target that it does not define.
+find_path(PSVF_XSIMD_INCLUDE_DIR NAMES xsimd/xsimd.hpp)
+if(NOT PSVF_XSIMD_INCLUDE_DIR)
+  message(FATAL_ERROR "psvf: xsimd headers (xsimd/xsimd.hpp) not found; Debian/Ubuntu: libxsimd-dev")
+endif()
 add_library(psvf_core
   src/core/status.cpp
   src/core/positive_span_fixture.cpp
@@ -13,6 +19,7 @@ target_include_directories(psvf_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(psvf_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
+target_include_directories(psvf_core PRIVATE ${PSVF_XSIMD_INCLUDE_DIR})
 if(PSVF_CHECK_MALLOC)
   target_compile_definitions(psvf_core PUBLIC PSVF_CHECK_MALLOC EIGEN_RUNTIME_NO_MALLOC)
 endif()

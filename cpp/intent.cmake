@@ -9,6 +9,7 @@ target_include_directories(psvf_intent PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(psvf_intent PUBLIC psvf_core PRIVATE $<BUILD_INTERFACE:psvf_warnings>)
+target_include_directories(psvf_intent PRIVATE ${PSVF_XSIMD_INCLUDE_DIR})
 install(TARGETS psvf_intent EXPORT psvfTargets COMPONENT dev
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -117,6 +117,75 @@ TEST(Generators, TowardPosesEqualsTheNormalisedLogOfEachColumn) {
   }
 }
 
+TEST(Generators, TowardPosesEveryColumnCountLayoutAndAngle) {
+  // The columns go through the arc tangents a chunk at a time: every count (whole chunks, a
+  // partial last one, none), strided inputs and outputs (blocks of larger matrices), and angles
+  // from 0 to exactly π (w = 0) must give each column's own 2·atan2(‖vec‖, |w|)·axis.
+  std::mt19937 gen(6);
+  std::normal_distribution<double> nd;
+  const Quaterniond q = random_quat(gen);
+  const Vector3d p(-0.3, 0.05, 0.4);
+  for (int m = 0; m <= 19; ++m) {
+    Eigen::Matrix3Xd pts_big = Eigen::Matrix3Xd::NullaryExpr(3, 2 * m + 1, [&] { return nd(gen); });
+    Eigen::Matrix4Xd quats(4, m);
+    for (int j = 0; j < m; ++j) {
+      const double angle = M_PI * j / std::max(1, m - 1);  // 0 … π, π exactly for the last
+      const Vector3d axis = Vector3d(nd(gen), nd(gen), nd(gen)).normalized();
+      quats.col(j) = (Quaterniond(Eigen::AngleAxisd(angle, axis)) * q).coeffs();
+    }
+    Eigen::Map<const Eigen::Matrix3Xd, 0, Eigen::OuterStride<>> pts(pts_big.data(), 3, m, Eigen::OuterStride<>(6));
+    Eigen::MatrixXd out_big = Eigen::MatrixXd::Constant(6, m + 3, 7.0);
+    ASSERT_EQ(psvf::fixtures::toward_poses(pts, quats, p, q, 0.5, out_big.middleCols(2, m)), psvf::Status::kOk);
+    for (int j = 0; j < m; ++j) {
+      const Quaterniond qj(quats(3, j), quats(0, j), quats(1, j), quats(2, j));
+      const Quaterniond d = qj * q.conjugate();
+      const double s = d.vec().norm();
+      const double angle = 2.0 * std::atan2(s, std::abs(d.w()));
+      const Vector3d axis = s > 0.0 ? Vector3d((d.w() < 0.0 ? -1.0 : 1.0) * d.vec() / s) : Vector3d::Zero();
+      EXPECT_LT((out_big.col(2 + j).tail<3>() - 0.5 * angle * axis).norm(), 1e-12) << "m = " << m << ", column " << j;
+      EXPECT_EQ((out_big.col(2 + j).head<3>() - (pts.col(j) - p)).norm(), 0.0) << "m = " << m << ", column " << j;
+    }
+    // columns outside the block are untouched
+    EXPECT_TRUE((out_big.leftCols(2).array() == 7.0).all());
+    EXPECT_TRUE((out_big.col(m + 2).array() == 7.0).all());
+  }
+}
+
+TEST(Generators, TowardPosesRefusesANonFiniteEntryAnywhere) {
+  // The finiteness screen of the per-tick inputs (contiguous or strided) finds a NaN or an
+  // infinity in any column and row.
+  std::mt19937 gen(7);
+  const Quaterniond q = random_quat(gen);
+  constexpr int kCols = 13;
+  Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, 2 * kCols);
+  Eigen::Matrix4Xd quats = Eigen::Matrix4Xd::Random(4, kCols);
+  Eigen::MatrixXd out(6, kCols);
+  Eigen::Map<const Eigen::Matrix3Xd, 0, Eigen::OuterStride<>> strided(pts.data(), 3, kCols, Eigen::OuterStride<>(6));
+  for (const double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    for (int j = 0; j < kCols; ++j)
+      for (int r = 0; r < 4; ++r) {
+        Eigen::Matrix4Xd qb = quats;
+        qb(r, j) = bad;
+        EXPECT_EQ(psvf::fixtures::toward_poses(pts.leftCols(kCols), qb, Vector3d::Zero(), q, 1.0, out),
+                  psvf::Status::kNonFinite) << "quaternion " << j << ", row " << r;
+        if (r == 3) continue;
+        Eigen::Matrix3Xd pb = pts;
+        pb(r, j) = bad;
+        EXPECT_EQ(psvf::fixtures::toward_poses(pb.leftCols(kCols), quats, Vector3d::Zero(), q, 1.0, out),
+                  psvf::Status::kNonFinite) << "point " << j << ", row " << r;
+        pb = pts;
+        pb(r, 2 * j) = bad;  // column j of the strided view
+        Eigen::Map<const Eigen::Matrix3Xd, 0, Eigen::OuterStride<>> sb(pb.data(), 3, kCols, Eigen::OuterStride<>(6));
+        EXPECT_EQ(psvf::fixtures::toward_poses(sb, quats, Vector3d::Zero(), q, 1.0, out), psvf::Status::kNonFinite)
+            << "strided point " << j << ", row " << r;
+      }
+  }
+  // and finite large values are not mistaken for non-finite ones (x − x = 0 for every finite x)
+  Eigen::Matrix3Xd large = Eigen::Matrix3Xd::Constant(3, kCols, 1e308);
+  EXPECT_EQ(psvf::fixtures::toward_poses(large, quats, Vector3d::Zero(), q, 1.0, out), psvf::Status::kOk);
+  EXPECT_EQ(psvf::fixtures::toward_poses(strided, quats, Vector3d::Zero(), q, 1.0, out), psvf::Status::kOk);
+}
+
 TEST(Generators, ProximalSubsetCountsAndOrder) {
   // points on the x axis at 0.10, 0.20, ..., 1.00 m; from the origin d = 10 cm -> ⌊10/3⌋ = 3
   Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Zero(3, 10);

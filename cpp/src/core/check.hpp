@@ -30,6 +30,15 @@ void require_finite(const Eigen::DenseBase<Derived>& x, const char* name) {
       }
 }
 
+/// Whether every entry of a per-tick argument is finite, without branching per entry when the
+/// columns are contiguous: x − x is 0 for a finite x and NaN otherwise, and a sum of zeros is 0.
+template <int Rows>
+bool all_finite(const Eigen::Ref<const Eigen::Matrix<double, Rows, Eigen::Dynamic>>& x) noexcept {
+  if (x.outerStride() != x.rows()) return x.allFinite();
+  const Eigen::Map<const Eigen::ArrayXd> a(x.data(), x.size());
+  return (a - a).sum() == 0.0;
+}
+
 /// Throws unless `c_tau` is finite and each entry lies in [0, 1].
 template <typename Derived>
 void require_unit_interval(const Eigen::DenseBase<Derived>& c, const char* name) {

@@ -1,6 +1,7 @@
 // Exact projection onto the convex cone of the fixture vectors: Lawson–Hanson active-set NNLS.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "check.hpp"
@@ -15,6 +16,65 @@ constexpr double kGradTol = 1e-12;   // stop when max_j g_j/‖d_j‖ ≤ kGradT
 constexpr double kResTol = 1e-15;    // ... or when ‖r‖ ≤ kResTol·‖φ‖ (φ in the cone)
 constexpr double kRankTol = 1e-13;   // a passive column is dependent when ‖d'‖ ≤ kRankTol·‖d‖
 constexpr double kZeroLength = 1e-150;  // columns this short are ignored (λ = 0)
+
+/// colnorm = √colnorm (given squared lengths) and scale = 1/colnorm where colnorm > kZeroLength,
+/// else 0, in one vectorised pass (Eigen 3.4 does not vectorise Array::select).
+template <typename V>
+void lengths_and_inverses(V& colnorm, V& scale) noexcept {
+  using namespace Eigen::internal;
+  using Packet = packet_traits<double>::type;
+  constexpr Eigen::Index kSize = packet_traits<double>::size;
+  const Eigen::Index m = colnorm.size();
+  double* c = colnorm.data();
+  double* out = scale.data();
+  Eigen::Index j = 0;
+  const Packet zero = pset1<Packet>(0.0), one = pset1<Packet>(1.0), tiny = pset1<Packet>(kZeroLength);
+  for (; j + kSize <= m; j += kSize) {
+    const Packet len = psqrt(ploadu<Packet>(c + j));
+    pstoreu(c + j, len);
+    pstoreu(out + j, pselect(pcmp_lt(tiny, len), pdiv(one, len), zero));
+  }
+  for (; j < m; ++j) {
+    c[j] = std::sqrt(c[j]);
+    out[j] = c[j] > kZeroLength ? 1.0 / c[j] : 0.0;
+  }
+}
+
+/// x ⊙= y, and the first index of the largest entry (what Eigen's maxCoeff(&index) returns, for
+/// finite entries), by a vectorised maximum and a scan for the first entry equal to it: Eigen's
+/// own maxCoeff with an index is a scalar loop whose compare-and-move chain dominated the cone's
+/// iterations.
+template <typename V>
+double scale_and_argmax(V& x, const V& y, Eigen::Index* index) noexcept {
+  using namespace Eigen::internal;
+  using Packet = packet_traits<double>::type;
+  constexpr Eigen::Index kSize = packet_traits<double>::size;
+  const Eigen::Index m = x.size();
+  double* a = x.data();
+  const double* b = y.data();
+  double best = -std::numeric_limits<double>::infinity();
+  Eigen::Index j = 0;
+  if (m >= 2 * kSize) {
+    Packet p0 = pset1<Packet>(best), p1 = p0;
+    for (; j + 2 * kSize <= m; j += 2 * kSize) {
+      const Packet x0 = pmul(ploadu<Packet>(a + j), ploadu<Packet>(b + j));
+      const Packet x1 = pmul(ploadu<Packet>(a + j + kSize), ploadu<Packet>(b + j + kSize));
+      pstoreu(a + j, x0);
+      pstoreu(a + j + kSize, x1);
+      p0 = pmax(p0, x0);
+      p1 = pmax(p1, x1);
+    }
+    best = predux_max(pmax(p0, p1));
+  }
+  for (; j < m; ++j) {
+    a[j] *= b[j];
+    best = std::max(best, a[j]);
+  }
+  Eigen::Index i = 0;
+  while (i + 1 < m && !(a[i] == best)) ++i;
+  *index = i;
+  return best;
+}
 }  // namespace
 
 ConeProjector::ConeProjector(int n, int capacity) : n_(n), capacity_(capacity) {
@@ -98,14 +158,14 @@ Status ConeProjector::run_cone(const double* b_data, const double* delta_data, E
   auto colnorm = colnorm_.head(m);
   auto scale = scale_.head(m);
   auto grad = grad_.head(m);
-  colnorm.noalias() = delta_star.colwise().norm().transpose();
+  colnorm.noalias() = delta_star.colwise().squaredNorm().transpose();
   if (!std::isfinite(colnorm.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
   num_columns_ = m;
   const double b_norm = b.norm();
   if (b_norm == 0.0) return Status::kOk;
   solved = true;
-  // 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.
-  scale = (colnorm.array() > kZeroLength).select(colnorm.array().inverse(), 0.0);
+  // ‖d_j‖, and 1/‖d_j‖ for selectable columns; 0 for zero columns and (below) for passive ones.
+  lengths_and_inverses(colnorm, scale);
   std::fill_n(in_passive_.data(), static_cast<unsigned>(m), char{0});
   residual = b;
   double r_norm = b_norm;
@@ -116,7 +176,7 @@ Status ConeProjector::run_cone(const double* b_data, const double* delta_data, E
     // Most positive normalised gradient g_j/‖d_j‖ = d_j·r/‖d_j‖ among the zero coefficients.
     grad.noalias() = delta_star.transpose() * residual;
     Eigen::Index top = 0;
-    const double best = grad.cwiseProduct(scale).maxCoeff(&top);
+    const double best = scale_and_argmax(grad, scale, &top);  // grad now holds g_j/‖d_j‖
     // KKT satisfied: no zero coefficient whose column makes an angle < 90° − 1e-12 rad with the
     // residual. (Relative to ‖r‖, not ‖φ‖: with nearly parallel columns the optimum can need
     // steps far below ‖φ‖.)

@@ -49,19 +49,34 @@ Status toward_poses(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
                     Eigen::Ref<Eigen::MatrixXd> out) noexcept {
   if (points.cols() != quats_xyzw.cols() || out.rows() != 6 || out.cols() != points.cols())
     return Status::kBadShape;
-  if (!points.allFinite() || !quats_xyzw.allFinite() || !p.allFinite() ||
+  if (!detail::all_finite<3>(points) || !detail::all_finite<4>(quats_xyzw) || !p.allFinite() ||
       !q.coeffs().allFinite() || !std::isfinite(rot_scale)) {
     out.setZero();
     return Status::kNonFinite;
   }
   const Eigen::Quaterniond q_inv = q.normalized().conjugate();
-  // log((q_j/‖q_j‖) ⊗ q⁻¹) = log(q_j ⊗ q⁻¹) for any length of q_j (rotation_log_any_length):
-  // one square root and one atan2 per pose.
-  for (Eigen::Index j = 0; j < points.cols(); ++j) {
-    Eigen::Map<Eigen::Matrix<double, 6, 1>> col(out.col(j).data());
-    const Eigen::Map<const Eigen::Quaterniond> qj(quats_xyzw.col(j).data());  // x, y, z, w
-    col.head<3>() = points.col(j) - p;
-    col.tail<3>() = rot_scale * detail::rotation_log_any_length(qj * q_inv);
+  // Column j: p_j − p over rot_scale·log(q_j ⊗ q⁻¹), taken without normalising q_j (see
+  // rotation_log_impl.hpp), kLogChunk columns at a time so that the arc tangents vectorise.
+  using detail::kLogChunk;
+  double s2[kLogChunk], w[kLogChunk], f[kLogChunk];
+  const Eigen::Index m = points.cols();
+  for (Eigen::Index j0 = 0; j0 < m; j0 += kLogChunk) {
+    const int c = static_cast<int>(std::min<Eigen::Index>(kLogChunk, m - j0));
+    for (int i = 0; i < c; ++i) {
+      Eigen::Map<Eigen::Matrix<double, 6, 1>> col(out.col(j0 + i).data());
+      const Eigen::Map<const Eigen::Quaterniond> qj(quats_xyzw.col(j0 + i).data());  // x, y, z, w
+      const Eigen::Quaterniond d = qj * q_inv;
+      col.head<3>() = points.col(j0 + i) - p;
+      col.tail<3>() = d.w() < 0.0 ? Eigen::Vector3d(-d.vec()) : Eigen::Vector3d(d.vec());
+      s2[i] = col.tail<3>().squaredNorm();
+      w[i] = std::abs(d.w());
+    }
+    for (int i = c; i < kLogChunk; ++i) s2[i] = w[i] = 0.0;  // factor 0, unused
+    detail::rotation_log_factors(s2, w, f);
+    for (int i = 0; i < c; ++i) {
+      auto rot = out.col(j0 + i).tail<3>();
+      rot = rot_scale * (f[i] * rot);
+    }
   }
   return Status::kOk;
 }

@@ -62,6 +62,61 @@ double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, doubl
   return result;
 }
 
+/// The running updates of one pick fused with the keys of the next: sq −= c², dot −= α·c (−∞, a
+/// dropped column, stays −∞), then key as in selection_keys, in one pass over the columns.
+/// Returns max_j key_j; sets *fragile when some selectable column has sq < fragile·s0 (its running
+/// values must then be recomputed, and the keys with them). Element by element the same operations
+/// as the separate passes, so the same values to the bit.
+template <typename V, typename K>
+double update_and_select_keys(V& dot, V& sq, const V& s0, const V& coeff, double alpha, double rel2,
+                              double fragile, double inv_phi_norm, K& key, bool* any_fragile) noexcept {
+  using namespace Eigen::internal;
+  using Packet = packet_traits<double>::type;
+  constexpr Eigen::Index kSize = packet_traits<double>::size;
+  constexpr double kDropped = -std::numeric_limits<double>::infinity();
+  const Eigen::Index m = dot.size();
+  double* p = dot.data();
+  double* s = sq.data();
+  const double* z = s0.data();
+  const double* c = coeff.data();
+  double* out = key.data();
+  Eigen::Index j = 0;
+  double result = -1.0;
+  bool found = false;
+  if (m >= kSize) {
+    const Packet zero = pset1<Packet>(0.0), one = pset1<Packet>(1.0), minus_one = pset1<Packet>(-1.0);
+    const Packet r = pset1<Packet>(rel2), f = pset1<Packet>(fragile), a = pset1<Packet>(alpha);
+    const Packet inv = pset1<Packet>(inv_phi_norm), dropped = pset1<Packet>(kDropped);
+    Packet best = minus_one, flags = zero;
+    for (; j + kSize <= m; j += kSize) {
+      const Packet cc = ploadu<Packet>(c + j), zz = ploadu<Packet>(z + j);
+      const Packet ss = psub(ploadu<Packet>(s + j), pmul(cc, cc));
+      const Packet pp = psub(ploadu<Packet>(p + j), pmul(a, cc));
+      pstoreu(s + j, ss);
+      pstoreu(p + j, pp);
+      flags = padd(flags, pand(pandnot(pcmp_lt(ss, pmul(f, zz)), pcmp_eq(pp, dropped)), one));
+      const Packet ok = pand(pcmp_lt(zero, pp), pcmp_lt(pmul(r, zz), ss));
+      const Packet q = pmul(pp, inv);
+      const Packet k = pselect(ok, pdiv(pmul(q, q), ss), minus_one);
+      pstoreu(out + j, k);
+      best = pmax(best, k);
+    }
+    result = predux_max(best);
+    found = predux(flags) > 0.0;
+  }
+  for (; j < m; ++j) {
+    s[j] -= c[j] * c[j];
+    p[j] -= alpha * c[j];
+    if (s[j] < fragile * z[j] && p[j] != kDropped) found = true;
+    const double q = p[j] * inv_phi_norm;
+    const double k = (p[j] > 0.0 && s[j] > rel2 * z[j]) ? q * q / s[j] : -1.0;
+    out[j] = k;
+    result = std::max(result, k);
+  }
+  *any_fragile = found;
+  return result;
+}
+
 void require_sizes(int n, int capacity) {
   if (n < 1) detail::fail("n: the command dimension must be >= 1, got " + std::to_string(n));
   if (n > kMaxDimension)
@@ -163,13 +218,14 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
   };
 
   double dot_scale = phi_norm;  // ‖φ'‖ when dot was last computed directly
+  auto key = key_.head(m);
+  // key = p²/s for selectable columns (p > 0, not in the span), −1 otherwise: its argmax is the
+  // largest scalar projection p/√s. After the first pick it comes with the running updates.
+  double k_next = selection_keys(dot, sq, s0, rel2, 1.0 / phi_norm, key);
   for (int k = 0; k < n_; ++k) {
     int best = -1;
-    auto key = key_.head(m);
-    for (;;) {
-      // key = p²/s for selectable columns (p > 0, not in the span), −1 otherwise: its argmax is
-      // the largest scalar projection p/√s.
-      const double k_max = selection_keys(dot, sq, s0, rel2, 1.0 / phi_norm, key);
+    for (bool first = true;; first = false) {
+      const double k_max = first ? k_next : selection_keys(dot, sq, s0, rel2, 1.0 / phi_norm, key);
       if (!(k_max > 0.0)) {
         best = -1;
         break;
@@ -210,21 +266,26 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
     if (k + 1 == n_ || res_norm <= res_tol) break;
     // Running updates: Δ̂_k·d' = Δ̂_k·d, ‖d'‖² −= c², φ'·d' −= (φ'·Δ̂_k) c.
     coeff.noalias() = delta_star.transpose() * basis.col(k);
-    sq -= coeff.cwiseAbs2();
+    std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
+    bool fragile = true;
     if (res_norm < 1e-3 * dot_scale) {
+      sq -= coeff.cwiseAbs2();
       // The running φ'·d' carries an error of order ε‖φ‖‖d‖; once ‖φ'‖ has shrunk far below
       // ‖φ‖ recompute it directly as φ'·d (φ' is orthogonal to every pick), error ε‖φ'‖‖d‖.
       coeff.noalias() = delta_star.transpose() * residual;
       dot = (dot.array() == kDropped).select(dot, coeff);
       dot_scale = res_norm;
     } else {
-      dot -= alpha * coeff;  // −∞ (dropped) stays −∞
+      k_next = update_and_select_keys(dot, sq, s0, coeff, alpha, rel2, kFragile, 1.0 / phi_norm, key,
+                                      &fragile);
     }
-    std::fill_n(verified_.data(), static_cast<unsigned>(m), char{0});
-    for (int j = 0; j < m; ++j)
-      // Far below its original length the running values have lost digits: recompute now,
-      // which also drops at once every column that has fallen into the span of the picks.
-      if (sq[j] < kFragile * s0[j] && dot[j] != kDropped) verify(j, k + 1);
+    if (fragile) {
+      for (int j = 0; j < m; ++j)
+        // Far below its original length the running values have lost digits: recompute now,
+        // which also drops at once every column that has fallen into the span of the picks.
+        if (sq[j] < kFragile * s0[j] && dot[j] != kDropped) verify(j, k + 1);
+      k_next = selection_keys(dot, sq, s0, rel2, 1.0 / phi_norm, key);
+    }
   }
   return Status::kOk;
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "../core/check.hpp"
+#include "../core/rotation_log_impl.hpp"
 #include "psvf/core/no_malloc.hpp"
 
 namespace psvf::intent {
@@ -56,30 +57,46 @@ GoalPosterior::GoalPosterior(GoalSet goals, PosteriorParams params, const Eigen:
 
 void GoalPosterior::distances(const Eigen::Vector3d& p, const Eigen::Quaterniond& q_in, double* out,
                               int* nearest) const noexcept {
+  // Poses are screened kChunk at a time by a lower bound computed without branches (so that its
+  // square roots vectorise); only those that can beat the nearest so far get the exact angle.
+  // Skipping a pose whose bound is not below the best cannot change the minimum or its (first)
+  // index, as its distance is at least that bound.
+  constexpr int kChunk = 8;
+  using Chunk = Eigen::Array<double, kChunk, 1>;
   const Eigen::Quaterniond q = q_in.normalized();
   const Eigen::Matrix3Xd& pos = goals_.positions();
   const Eigen::Matrix4Xd& quat = goals_.quats();
   const double rs = params_.rot_scale;
+  Chunk dp2, c;
   for (int g = 0; g < goals_.size(); ++g) {
     double best = std::numeric_limits<double>::infinity();
     int arg = 0;
     const int b = goals_.begin(g), e = b + goals_.count(g);
-    for (int i = b; i < e; ++i) {
-      const double dp2 = (pos.col(i) - p).squaredNorm();
-      if (!(dp2 < best * best)) continue;  // the rotation term is ≥ 0: this pose cannot be nearer
-      const double dp = std::sqrt(dp2);
-      // Cheap lower bound first: angle = 2 asin(s) ≥ 2 s with s = sin(angle/2) = √(1 − (q·q_i)²);
-      // the margin covers the rounding of 1 − c² (≤ ~1e-8 in s).
-      const double c = std::abs(quat.col(i).dot(q.coeffs()));
-      const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
-      if (!(dp + rs * (2.0 * s - 1e-7) < best)) continue;
-      // total angle of q_i ⊗ q⁻¹: 2 atan2(‖vec‖, |w|)
-      const Eigen::Quaterniond qi(quat(3, i), quat(0, i), quat(1, i), quat(2, i));
-      const Eigen::Quaterniond d = qi * q.conjugate();
-      const double dist = dp + rs * 2.0 * std::atan2(d.vec().norm(), std::abs(d.w()));
-      if (dist < best) {
-        best = dist;
-        arg = i - b;
+    for (int i0 = b; i0 < e; i0 += kChunk) {
+      const int n = std::min(kChunk, e - i0);
+      for (int k = 0; k < n; ++k) {
+        dp2[k] = (pos.col(i0 + k) - p).squaredNorm();
+        c[k] = std::abs(quat.col(i0 + k).dot(q.coeffs()));
+      }
+      for (int k = n; k < kChunk; ++k) {
+        dp2[k] = std::numeric_limits<double>::infinity();
+        c[k] = 1.0;
+      }
+      // angle = 2 asin(s) ≥ 2 s with s = sin(angle/2) = √(1 − (q·q_i)²); the margin covers the
+      // rounding of 1 − c² (≤ ~1e-8 in s).
+      const Chunk dp = dp2.sqrt();
+      const Chunk bound = dp + rs * (2.0 * (1.0 - c * c).max(0.0).sqrt() - 1e-7);
+      for (int k = 0; k < n; ++k) {
+        if (!(bound[k] < best)) continue;
+        // total angle of q_i ⊗ q⁻¹: 2 atan2(‖vec‖, |w|) (not both zero: q_i ≠ 0 and q is a unit)
+        const int i = i0 + k;
+        const Eigen::Quaterniond qi(quat(3, i), quat(0, i), quat(1, i), quat(2, i));
+        const Eigen::Quaterniond d = qi * q.conjugate();
+        const double dist = dp[k] + rs * detail::quat_angle(d.vec().norm(), std::abs(d.w()));
+        if (dist < best) {
+          best = dist;
+          arg = i - b;
+        }
       }
     }
     out[g] = best;

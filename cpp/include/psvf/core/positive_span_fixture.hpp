@@ -140,7 +140,7 @@ class ConeProjector {
   Eigen::VectorXd lambda_;      // capacity
   Eigen::VectorXd colnorm_;     // capacity, column lengths
   Eigen::VectorXd scale_;       // capacity, 1/‖d_j‖ for selectable columns, 0 otherwise
-  Eigen::VectorXd grad_;        // capacity, δ*ᵀ(φ − δ*λ)
+  Eigen::VectorXd grad_;        // capacity, δ*ᵀ(φ − δ*λ), then scaled by 1/‖d_j‖ (0 when passive)
   Eigen::VectorXd z_;           // n (passive least-squares solution)
   Eigen::VectorXd x_;           // n (current passive coefficients)
   Eigen::VectorXd qtb_;         // n
