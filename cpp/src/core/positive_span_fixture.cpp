@@ -324,14 +324,9 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
 // PositiveSpanFixture
 
 PositiveSpanFixture::PositiveSpanFixture(int n, double c_tau, Method method, int capacity)
-    : n_(n),
-      capacity_(capacity),
-      method_(method),
-      greedy_(n, capacity),
-      cone_(n, capacity) {
-  if (method != Method::kGreedy && method != Method::kCone)
-    detail::fail("method: expected Method::kGreedy or Method::kCone");
-  phi_delta_.setZero(n);
+    // A placeholder c_tau of the right length (n is checked first, by the selectors), then the
+    // scalar's own check and message.
+    : PositiveSpanFixture(n, Eigen::VectorXd::Zero(std::clamp(n, 1, kMaxDimension)), method, capacity) {
   set_c_tau(c_tau);
 }
 
