@@ -149,6 +149,7 @@ class AssistLaw:
     c_tau: float
     goal: int
     columns: int
+    fixture_matrix: FloatArray
     params: dict[str, Union[float, str]]
 
 def make_law(name: str, params: dict[str, Union[float, str]], posterior: GoalPosterior) -> AssistLaw: ...

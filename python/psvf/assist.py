@@ -99,6 +99,12 @@ class Law:
         """Fixture vectors used in the last step (psvf, psvf_goal)."""
         return self._impl.columns
 
+    @property
+    def fixture_matrix(self) -> np.ndarray:
+        """δ* of the last step, (6, columns): the twists toward the grasp poses the law used
+        (rotation rows scaled by ``rot_scale``), psvf and psvf_goal; (6, 0) for the other laws."""
+        return self._impl.fixture_matrix
+
     def __repr__(self) -> str:
         return f"Law({self.name!r}, {self.params})"
 

@@ -78,6 +78,7 @@ def test_psvf_is_the_papers_law_on_every_goals_pose_vectors(method):
     want = unweighted(psvf.filter_command(pose_vectors(s.goals(), p, q), weighted(phi), 0.3, method=method))
     np.testing.assert_allclose(law.step(phi, p, q), want, atol=1e-12)
     assert law.c_tau == 0.3 and law.columns == 120
+    np.testing.assert_allclose(law.fixture_matrix, pose_vectors(s.goals(), p, q), rtol=0, atol=1e-12)
 
 
 def test_psvf_goal_with_one_goal_equals_psvf():
@@ -99,6 +100,19 @@ def test_psvf_goal_keeps_only_goals_near_the_best():
     want = unweighted(psvf.filter_command(pose_vectors([s.goals()[g] for g in keep], p0, q0), weighted(phi), c))
     np.testing.assert_allclose(v, want, atol=1e-12)
     assert law.columns == 80 and law.c_tau == pytest.approx(1.0 - 0.8 * (0.7 - 0.5) / 0.45, abs=1e-12)
+    np.testing.assert_allclose(law.fixture_matrix, pose_vectors([s.goals()[g] for g in keep], p0, q0),
+                               rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", LAW_NAMES)
+def test_fixture_matrix_only_for_the_psvf_laws_and_only_after_a_step(name):
+    s, p0, q0, p, q, phi = scene_state()
+    law, _ = ready(name, None, s.goals(), p0=p0, q0=q0, p=p, q=q)
+    assert law.fixture_matrix.shape == (6, 0)
+    law.step(phi, p, q)
+    m = law.fixture_matrix.shape[1]
+    assert law.fixture_matrix.shape == (6, law.columns if name in ("psvf", "psvf_goal") else 0)
+    assert (m > 0) == (name in ("psvf", "psvf_goal"))
 
 
 def test_confidence_c_tau_mapping():

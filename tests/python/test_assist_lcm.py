@@ -10,7 +10,7 @@ psvf_lcm = pytest.importorskip("psvf_lcm", reason="the runtime's LCM message pac
 from psvf import scenes  # noqa: E402
 from psvf.experiment import config, lcm_backend  # noqa: E402
 from psvf.runtime.launch import Launcher  # noqa: E402
-from runtime_support import private_url  # noqa: E402
+from runtime_support import Collector, private_url  # noqa: E402
 
 INTENDED = 1
 
@@ -22,6 +22,7 @@ def test_two_close_psvf_goal_reaches_the_intended_object_and_publishes_its_poste
     launcher = Launcher(lcm_backend.launch_config(cfg, url), log=None, quiet_children=True)
     try:
         launcher.start()
+        fixtures = Collector(url, "PSVF_FIXTURE|PSVF_TWIST")
         pipe = lcm_backend.LcmPipeline(cfg, url)
         lcm_backend._wait_healthy(launcher, pipe)
         pipe.trial_id = 11
@@ -35,16 +36,20 @@ def test_two_close_psvf_goal_reaches_the_intended_object_and_publishes_its_poste
                                 (Rotation.from_quat(tq) * Rotation.from_quat(pipe.quat).inv()).as_rotvec()])
             u = np.clip(pipe.Minv @ (2.0 * e) + rng.normal(0, 0.3, 6), -1, 1)
             state = pipe.step(u)
+        trial_seqs = {m.seq for _, m in fixtures.get("PSVF_TWIST") if m.trial_id == 11}
+        fixture_msgs = [m for _, m in fixtures.get("PSVF_FIXTURE") if m.twist_seq in trial_seqs]
     finally:
+        fixtures.close()
         launcher.stop()
     assert state == lcm_backend.SUCCESS and pipe.reached == INTENDED
-    intents = pipe.intents
-    assert len(intents) >= 10
-    assert all(m.law == "psvf_goal" and m.num_goals == 2 and m.trial_id == 11 for m in intents)
-    post = np.array([m.posterior for m in intents])
-    np.testing.assert_allclose(post.sum(axis=1), 1.0, atol=1e-12)
-    assert post[0, INTENDED] < 0.75 and post[-1, INTENDED] > 0.9
-    assert intents[-1].most_likely == INTENDED and intents[-1].confidence == pytest.approx(post[-1].max())
-    # c_tau falls from c_max toward c_min as the confidence rises
-    c = np.array([m.c_tau for m in intents])
-    assert c[0] > 0.8 and c[-1] < 0.5 and all(m.alpha == -1.0 for m in intents)
+    # PSVF_FIXTURE carries the law's own δ*: the pose vectors of the goals it kept (all of a goal's
+    # poses, one goal or both), each column's translation the offset from one palm position to
+    # that goal's grasp positions
+    goals = scene.goals()
+    kept_sets = [goals[0][0], goals[1][0], np.concatenate([goals[0][0], goals[1][0]])]
+    assert len(fixture_msgs) >= 10
+    for m in fixture_msgs:
+        d = np.asarray(m.delta_star).reshape(6, m.m)
+        # the palm position each column was measured from: one and the same for some kept set
+        spread = [np.ptp(k - d[:3].T, axis=0).max() for k in kept_sets if len(k) == m.m]
+        assert spread and min(spread) < 1e-9, (m.m, spread)

@@ -223,18 +223,21 @@ bool FixtureNode::tick() {
   bus_.publish(channels::kTwist, tw);
   if (law_) publish_intent(tw.utime, tw.seq, st);
 
+  // A law's own fixture vectors (psvf, psvf_goal; none for the other laws), or the node's.
+  const Eigen::Ref<const Eigen::MatrixXd> ds = law_ ? law_->fixture_matrix() : delta_star_.leftCols(m);
+  m = static_cast<int>(ds.cols());
   fv_.utime = tw.utime;
   fv_.m = m;
   fv_.twist_seq = tw.seq;
   for (int i = 0; i < 6; ++i) {
     fv_.delta_star[i].resize(m);
-    for (int j = 0; j < m; ++j) fv_.delta_star[i][j] = delta_star_(i, j);
+    for (int j = 0; j < m; ++j) fv_.delta_star[i][j] = ds(i, j);
     fv_.c_tau[i] = law_ ? std::max(0.0, law_->diagnostics().c_tau) : fixture_->c_tau()[i];
   }
   fv_.picked.clear();
   const bool greedy = fixture_->method() == Method::kGreedy;
   if (law_) {
-    // the law's own fixture vectors (psvf, psvf_goal) stay inside it; intent_t reports the law
+    // which of the law's vectors carry φ_Δ stays inside it; intent_t reports the law
   } else if (greedy) {
     for (int k = 0; k < fixture_->greedy().num_picked(); ++k) fv_.picked.push_back(fixture_->greedy().picked()[k]);
   } else {

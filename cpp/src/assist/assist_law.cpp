@@ -35,6 +35,11 @@ Status AssistLaw::step(const Vec6& phi, const Eigen::Vector3d& p, const Eigen::Q
   return st;
 }
 
+Eigen::Ref<const Eigen::MatrixXd> AssistLaw::fixture_matrix() const noexcept {
+  static const Eigen::MatrixXd kNone(6, 0);
+  return kNone;
+}
+
 const std::vector<std::string>& law_names() {
   static const std::vector<std::string> names = {"none",    "psvf",  "psvf_goal",      "line_vf",
                                                  "ortho_impedance", "blend", "blend_envelope", "hindsight"};

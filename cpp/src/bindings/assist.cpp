@@ -60,6 +60,8 @@ void bind_assist(py::module_& m) {
       .def_property_readonly("c_tau", [](const AssistLaw& l) { return l.diagnostics().c_tau; })
       .def_property_readonly("goal", [](const AssistLaw& l) { return l.diagnostics().goal; })
       .def_property_readonly("columns", [](const AssistLaw& l) { return l.diagnostics().columns; })
+      .def_property_readonly("fixture_matrix",
+                             [](const AssistLaw& l) { return Eigen::MatrixXd(l.fixture_matrix()); })
       .def_property_readonly("params", [](const AssistLaw& l) { return params_dict(l.params(), l.name()); });
 
   m.def("make_law",

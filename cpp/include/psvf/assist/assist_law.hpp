@@ -46,6 +46,10 @@ class AssistLaw {
   const std::string& name() const noexcept { return name_; }
   const AssistParams& params() const noexcept { return params_; }
   const LawDiagnostics& diagnostics() const noexcept { return diag_; }
+  /// The fixture matrix δ* of the last step, 6 × diagnostics().columns (rotation rows scaled by
+  /// rot_scale, as the law filters in that weighted space), for the laws that build one (psvf,
+  /// psvf_goal); 6 × 0 for the others. Valid until the next step.
+  virtual Eigen::Ref<const Eigen::MatrixXd> fixture_matrix() const noexcept;
 
  protected:
   AssistLaw(std::string name, const AssistParams& params, const intent::GoalSet& goals);

@@ -24,6 +24,9 @@ class NoAssist final : public AssistLaw {
 class PositiveSpanLaw final : public AssistLaw {
  public:
   PositiveSpanLaw(bool goal_directed, const AssistParams& params, const intent::GoalSet& goals);
+  Eigen::Ref<const Eigen::MatrixXd> fixture_matrix() const noexcept override {
+    return delta_star_.leftCols(diag_.columns);
+  }
  private:
   Status compute(const Vec6& phi, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                  const intent::GoalPosterior& posterior, Vec6& v) noexcept override;
