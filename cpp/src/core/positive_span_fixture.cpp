@@ -22,6 +22,20 @@ Status screen(int n, int capacity, const Eigen::Ref<const Eigen::VectorXd>& phi,
   return Status::kOk;  // δ* is checked through its column lengths by the caller
 }
 
+/// The selection key of a column: (p/‖φ‖)²/s where p > 0 and s > rel2·s0, else −1 (for a packet
+/// of columns, and for one).
+template <typename Packet>
+Packet key_of(const Packet& pp, const Packet& ss, const Packet& zz, const Packet& rel2, const Packet& inv) noexcept {
+  using namespace Eigen::internal;
+  const Packet ok = pand(pcmp_lt(pset1<Packet>(0.0), pp), pcmp_lt(pmul(rel2, zz), ss));
+  const Packet q = pmul(pp, inv);
+  return pselect(ok, pdiv(pmul(q, q), ss), pset1<Packet>(-1.0));
+}
+inline double key_of(double p, double s, double z, double rel2, double inv) noexcept {
+  const double q = p * inv;
+  return (p > 0.0 && s > rel2 * z) ? q * q / s : -1.0;
+}
+
 /// key_j = (p_j/‖φ‖)²/s_j where p_j > 0 and s_j > rel2·s0_j, else −1; returns max_j key_j.
 /// (p is scaled by 1/‖φ‖ first so that p² can neither underflow nor overflow.)
 /// Written with Eigen's packet primitives so that the division and the selection vectorise
@@ -40,24 +54,18 @@ double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, doubl
   Eigen::Index j = 0;
   double result = -1.0;
   if (m >= kSize) {
-    const Packet zero = pset1<Packet>(0.0), minus_one = pset1<Packet>(-1.0), r = pset1<Packet>(rel2);
-    const Packet inv = pset1<Packet>(inv_phi_norm);
-    Packet best = minus_one;
+    const Packet r = pset1<Packet>(rel2), inv = pset1<Packet>(inv_phi_norm);
+    Packet best = pset1<Packet>(-1.0);
     for (; j + kSize <= m; j += kSize) {
-      const Packet pp = ploadu<Packet>(p + j), ss = ploadu<Packet>(s + j), zz = ploadu<Packet>(z + j);
-      const Packet ok = pand(pcmp_lt(zero, pp), pcmp_lt(pmul(r, zz), ss));
-      const Packet q = pmul(pp, inv);
-      const Packet k = pselect(ok, pdiv(pmul(q, q), ss), minus_one);
+      const Packet k = key_of(ploadu<Packet>(p + j), ploadu<Packet>(s + j), ploadu<Packet>(z + j), r, inv);
       pstoreu(out + j, k);
       best = pmax(best, k);
     }
     result = predux_max(best);
   }
   for (; j < m; ++j) {
-    const double q = p[j] * inv_phi_norm;
-    const double k = (p[j] > 0.0 && s[j] > rel2 * z[j]) ? q * q / s[j] : -1.0;
-    out[j] = k;
-    result = std::max(result, k);
+    out[j] = key_of(p[j], s[j], z[j], rel2, inv_phi_norm);
+    result = std::max(result, out[j]);
   }
   return result;
 }
@@ -95,9 +103,7 @@ double update_and_select_keys(V& dot, V& sq, const V& s0, const V& coeff, double
       pstoreu(s + j, ss);
       pstoreu(p + j, pp);
       flags = padd(flags, pand(pandnot(pcmp_lt(ss, pmul(f, zz)), pcmp_eq(pp, dropped)), one));
-      const Packet ok = pand(pcmp_lt(zero, pp), pcmp_lt(pmul(r, zz), ss));
-      const Packet q = pmul(pp, inv);
-      const Packet k = pselect(ok, pdiv(pmul(q, q), ss), minus_one);
+      const Packet k = key_of(pp, ss, zz, r, inv);
       pstoreu(out + j, k);
       best = pmax(best, k);
     }
@@ -108,10 +114,8 @@ double update_and_select_keys(V& dot, V& sq, const V& s0, const V& coeff, double
     s[j] -= c[j] * c[j];
     p[j] -= alpha * c[j];
     if (s[j] < fragile * z[j] && p[j] != kDropped) found = true;
-    const double q = p[j] * inv_phi_norm;
-    const double k = (p[j] > 0.0 && s[j] > rel2 * z[j]) ? q * q / s[j] : -1.0;
-    out[j] = k;
-    result = std::max(result, k);
+    out[j] = key_of(p[j], s[j], z[j], rel2, inv_phi_norm);
+    result = std::max(result, out[j]);
   }
   *any_fragile = found;
   return result;
