@@ -11,8 +11,7 @@
 
 namespace psvf::bus {
 
-using detail::bad_option;
-using detail::ns_to_us;
+using detail::run_fixed_rate;
 
 FixtureNode::FixtureNode(Bus& bus, hal::CornerMapping mapping, FixtureOptions options)
     : bus_(bus), mapping_(std::move(mapping)), opt_(std::move(options)),
@@ -224,18 +223,21 @@ bool FixtureNode::tick() {
   bus_.publish(channels::kTwist, tw);
   if (law_) publish_intent(tw.utime, tw.seq, st);
 
+  // A law's own fixture vectors (psvf, psvf_goal; none for the other laws), or the node's.
+  const Eigen::Ref<const Eigen::MatrixXd> ds = law_ ? law_->fixture_matrix() : delta_star_.leftCols(m);
+  m = static_cast<int>(ds.cols());
   fv_.utime = tw.utime;
   fv_.m = m;
   fv_.twist_seq = tw.seq;
   for (int i = 0; i < 6; ++i) {
     fv_.delta_star[i].resize(m);
-    for (int j = 0; j < m; ++j) fv_.delta_star[i][j] = delta_star_(i, j);
+    for (int j = 0; j < m; ++j) fv_.delta_star[i][j] = ds(i, j);
     fv_.c_tau[i] = law_ ? std::max(0.0, law_->diagnostics().c_tau) : fixture_->c_tau()[i];
   }
   fv_.picked.clear();
   const bool greedy = fixture_->method() == Method::kGreedy;
   if (law_) {
-    // the law's own fixture vectors (psvf, psvf_goal) stay inside it; intent_t reports the law
+    // which of the law's vectors carry φ_Δ stays inside it; intent_t reports the law
   } else if (greedy) {
     for (int k = 0; k < fixture_->greedy().num_picked(); ++k) fv_.picked.push_back(fixture_->greedy().picked()[k]);
   } else {
@@ -249,21 +251,16 @@ bool FixtureNode::tick() {
 }
 
 void FixtureNode::run(double max_seconds) {
-  const int64_t period = static_cast<int64_t>(opt_.period * 1e9);
-  const int64_t start = monotonic_ns();
-  int64_t next = start;
-  status_.maybe_publish(psvf_lcm::status_t::STARTING, 0.0, {}, true);
-  while (!stop_requested() && !stop_) {
-    next += period;
-    bus_.handle_until(next);
-    tick();
-    // Healthy once it is producing twists; waiting for a pose or input is reported as degraded.
-    int8_t st = faults_.empty() ? psvf_lcm::status_t::HEALTHY : psvf_lcm::status_t::DEGRADED;
-    status_.maybe_publish(st, rate_.rate(), faults_);
-    const int64_t now = monotonic_ns();
-    if (now - next > 10 * period) next = now;
-    if (max_seconds > 0.0 && double(now - start) * 1e-9 >= max_seconds) break;
-  }
+  run_fixed_rate(
+      status_, stop_, opt_.period, max_seconds,
+      [this](int64_t next) {
+        bus_.handle_until(next);
+        tick();
+        // Healthy once it is producing twists; waiting for a pose or input is reported as degraded.
+        int8_t st = faults_.empty() ? psvf_lcm::status_t::HEALTHY : psvf_lcm::status_t::DEGRADED;
+        status_.maybe_publish(st, rate_.rate(), faults_);
+      },
+      [] {});
   status_.maybe_publish(psvf_lcm::status_t::STOPPING, rate_.rate(), {}, true);
 }
 
