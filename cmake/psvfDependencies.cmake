@@ -25,7 +25,7 @@ macro(_psvf_find_package)
   endif()
 endmacro()
 
-_psvf_find_package(Eigen3 3.3 NO_MODULE)
+_psvf_find_package(Eigen3 3.4 NO_MODULE)  # the packet primitives psvf's kernels use are 3.4's
 
 function(_psvf_imported_library target)
   cmake_parse_arguments(A "" "HEADER" "NAMES;LINK" ${ARGN})

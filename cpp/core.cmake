@@ -5,6 +5,12 @@ find_path(PSVF_XSIMD_INCLUDE_DIR NAMES xsimd/xsimd.hpp)
 if(NOT PSVF_XSIMD_INCLUDE_DIR)
   message(FATAL_ERROR "psvf: xsimd headers (xsimd/xsimd.hpp) not found; Debian/Ubuntu: libxsimd-dev")
 endif()
+file(STRINGS "${PSVF_XSIMD_INCLUDE_DIR}/xsimd/config/xsimd_config.hpp" _psvf_xsimd_major
+     REGEX "^#define XSIMD_VERSION_MAJOR [0-9]+")
+string(REGEX REPLACE ".* ([0-9]+)$" "\\1" _psvf_xsimd_major "${_psvf_xsimd_major}")
+if(NOT _psvf_xsimd_major OR _psvf_xsimd_major LESS 8)
+  message(FATAL_ERROR "psvf: xsimd >= 8 is needed, found '${_psvf_xsimd_major}' in ${PSVF_XSIMD_INCLUDE_DIR}")
+endif()
 add_library(psvf_core
   src/core/status.cpp
   src/core/positive_span_fixture.cpp

@@ -209,6 +209,51 @@ TEST(Greedy, AtMostNPicksAndInvariantToColumnScaling) {
   }
 }
 
+TEST(Greedy, AColumnDroppedAtItsExactDeflationIsNotPickedAgain) {
+  // Column 1's running deflated length after e1 is picked lies just above relative_column times
+  // its length, its explicitly deflated one just below: the pick drops it and the selection must
+  // go on without it (one pick, φ_Δ = φ's component along e1) instead of trying it again.
+  psvf::GreedyTolerances tol;
+  tol.relative_column = 0.01;
+  for (const bool fast : {true, false}) {
+    psvf::GreedySelector g(6, 4, tol);
+    g.set_fixed_size_fast_path(fast);
+    MatrixXd d = MatrixXd::Zero(6, 2);
+    d(0, 0) = 1.0;
+    d(0, 1) = 1.156831390475858;
+    d(1, 1) = 0.011568892363837641;
+    VectorXd phi = VectorXd::Zero(6), out(6);
+    phi(0) = 1.0;
+    phi(1) = 0.002;
+    ASSERT_EQ(g.select(phi, d, out), Status::kOk);
+    EXPECT_EQ(g.num_picked(), 1);
+    EXPECT_EQ(g.picked()[0], 0);
+    VectorXd want = VectorXd::Zero(6);
+    want(0) = 1.0;
+    EXPECT_LT((out - want).norm(), 1e-15);
+  }
+}
+
+TEST(Greedy, AndConeTakeColumnsWhoseSquaredLengthsSumPastTheLargestDouble) {
+  // Each column's squared length (1e308) is finite, their sum is not: not a non-finite input.
+  MatrixXd d = MatrixXd::Zero(6, 2);
+  d(0, 0) = 1e154;
+  d(1, 1) = 1e154;
+  VectorXd phi = VectorXd::Zero(6), out(6);
+  phi(0) = 1.0;
+  phi(1) = 1.0;
+  psvf::GreedySelector g(6, 2);
+  ASSERT_EQ(g.select(phi, d, out), Status::kOk);
+  EXPECT_LT((out - phi).norm(), 1e-15);
+  psvf::ConeProjector c(6, 2);
+  ASSERT_EQ(c.project(phi, d, out), Status::kOk);
+  EXPECT_LT((out - phi).norm(), 1e-15);
+  // while a column whose squared length overflows is refused
+  d(2, 1) = 1e300;
+  EXPECT_EQ(g.select(phi, d, out), Status::kNonFinite);
+  EXPECT_EQ(c.project(phi, d, out), Status::kNonFinite);
+}
+
 TEST(Greedy, FixedSizeFastPathMatchesGenericImplementation) {
   std::mt19937 gen(8);
   std::normal_distribution<double> nd;

@@ -151,6 +151,27 @@ TEST(Generators, TowardPosesEveryColumnCountLayoutAndAngle) {
   }
 }
 
+TEST(Generators, TowardPosesAtHalfATurnAndForAZeroQuaternionInStridedColumns) {
+  // With q the identity the product is q_j itself: w = 0 exactly gives the angle π (atan(∞)), a zero
+  // quaternion a zero rotation; the quaternions are read through an outer stride.
+  Eigen::Matrix4Xd big = Eigen::Matrix4Xd::Zero(4, 10);
+  big.col(0) << 0.0, 0.0, 2.0, 0.0;              // half a turn about z, length 2, w = +0
+  big.col(2) << 0.6, -0.8, 0.0, -0.0;            // half a turn, w = −0
+  big.col(4) << 0.0, 0.0, 0.0, 0.0;              // zero quaternion
+  big.col(6) << 1e-20, 0.0, 0.0, 3.0;            // 6.7e-21 rad about x (the series)
+  big.col(8) << 0.0, std::sin(0.25), 0.0, std::cos(0.25);  // 0.5 rad about y
+  const Eigen::Map<const Eigen::Matrix4Xd, 0, Eigen::OuterStride<>> quats(big.data(), 4, 5, Eigen::OuterStride<>(8));
+  const Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Zero(3, 5);
+  Eigen::MatrixXd out(6, 5);
+  ASSERT_EQ(psvf::fixtures::toward_poses(pts, quats, Vector3d::Zero(), Quaterniond::Identity(), 1.0, out),
+            psvf::Status::kOk);
+  EXPECT_LT((out.col(0).tail<3>() - Vector3d(0, 0, M_PI)).norm(), 1e-15);
+  EXPECT_LT((out.col(1).tail<3>() - M_PI * Vector3d(0.6, -0.8, 0.0)).norm(), 1e-15);
+  EXPECT_EQ(out.col(2).tail<3>().norm(), 0.0);
+  EXPECT_LT((out.col(3).tail<3>() - Vector3d(2e-20 / 3.0, 0, 0)).norm(), 1e-35);
+  EXPECT_LT((out.col(4).tail<3>() - Vector3d(0, 0.5, 0)).norm(), 1e-15);
+}
+
 TEST(Generators, TowardPosesRefusesANonFiniteEntryAnywhere) {
   // The finiteness screen of the per-tick inputs (contiguous or strided) finds a NaN or an
   // infinity in any column and row.

@@ -39,6 +39,12 @@ bool all_finite(const Eigen::Ref<const Eigen::Matrix<double, Rows, Eigen::Dynami
   return (a - a).sum() == 0.0;
 }
 
+/// Whether every entry of a contiguous vector is finite, vectorised the same way.
+template <typename V>
+bool all_finite_vector(const V& x) noexcept {
+  return (x.array() - x.array()).sum() == 0.0;
+}
+
 /// Throws unless `c_tau` is finite and each entry lies in [0, 1].
 template <typename Derived>
 void require_unit_interval(const Eigen::DenseBase<Derived>& c, const char* name) {

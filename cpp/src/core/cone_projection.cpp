@@ -159,7 +159,7 @@ Status ConeProjector::run_cone(const double* b_data, const double* delta_data, E
   auto scale = scale_.head(m);
   auto grad = grad_.head(m);
   colnorm.noalias() = delta_star.colwise().squaredNorm().transpose();
-  if (!std::isfinite(colnorm.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
+  if (!detail::all_finite_vector(colnorm)) return Status::kNonFinite;  // NaN/Inf in δ* (or a length² overflow)
   num_columns_ = m;
   const double b_norm = b.norm();
   if (b_norm == 0.0) return Status::kOk;

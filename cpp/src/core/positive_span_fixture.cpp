@@ -74,7 +74,7 @@ double selection_keys(const V& dot, const V& sq, const V& s0, double rel2, doubl
 /// dropped column, stays −∞), then key as in selection_keys, in one pass over the columns.
 /// Returns max_j key_j; sets *fragile when some selectable column has sq < fragile·s0 (its running
 /// values must then be recomputed, and the keys with them). Element by element the same operations
-/// as the separate passes, so the same values to the bit.
+/// as the separate passes, so the same values (to the bit where no FMA contraction applies).
 template <typename V, typename K>
 double update_and_select_keys(V& dot, V& sq, const V& s0, const V& coeff, double alpha, double rel2,
                               double fragile, double inv_phi_norm, K& key, bool* any_fragile) noexcept {
@@ -179,7 +179,7 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
   const double phi_norm = phi.norm();
   auto s0 = norms0_.head(m);
   s0.noalias() = delta_star.colwise().squaredNorm().transpose();
-  if (!std::isfinite(s0.sum())) return Status::kNonFinite;  // NaN/Inf in δ* (or overflow)
+  if (!detail::all_finite_vector(s0)) return Status::kNonFinite;  // NaN/Inf in δ* (or a length² overflow)
   if (phi_norm == 0.0) return Status::kOk;
 
   const double rel2 = tol_.relative_column * tol_.relative_column;
@@ -250,6 +250,7 @@ Status GreedySelector::run_greedy(const double* phi_data, const double* delta_da
     const double s_exact = deflate(best, k, 2);
     if (s_exact <= rel2 * s0[best]) {  // only reachable through rounding: drop and retry
       dot[best] = kDropped;
+      k_next = selection_keys(dot, sq, s0, rel2, 1.0 / phi_norm, key);  // the retry's keys
       --k;
       continue;
     }
