@@ -264,11 +264,9 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   iterations_ = 0;
   num_passive_ = 0;
   num_columns_ = 0;
-  const bool shape_ok = phi.size() == n_ && delta_star.rows() == n_ && phi_delta.size() == n_;
+  const Status screened = detail::screen_projection(n_, capacity_, phi, delta_star, phi_delta.size());
   phi_delta.setZero();
-  if (!shape_ok) return Status::kBadShape;
-  if (delta_star.cols() > capacity_) return Status::kOverCapacity;
-  if (!phi.allFinite()) return Status::kNonFinite;
+  if (screened != Status::kOk) return screened;
   // φ_Δ and λ are homogeneous of degree 1 in φ: solve for b = φ·2^−e when ‖φ‖ would over- or
   // underflow, and scale back at the end.
   const int e = detail::command_exponent(phi);
@@ -284,12 +282,7 @@ Status ConeProjector::project(const Eigen::Ref<const Eigen::VectorXd>& phi,
   if (!solved) return st;
   for (int i = 0; i < num_passive_; ++i)
     lambda_[passive_[static_cast<size_t>(i)]] = e != 0 ? std::ldexp(x_[i], e) : x_[i];
-  if (e == 0) {
-    phi_delta = phi - residual_;
-  } else {
-    residual_ = phi_scaled_ - residual_;
-    detail::scale_by_power_of_two(residual_, e, phi_delta);
-  }
+  detail::phi_delta_from_residual(phi, phi_scaled_, e, residual_, phi_delta);
   return Status::kOk;
 }
 

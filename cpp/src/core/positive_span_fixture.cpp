@@ -13,15 +13,6 @@ namespace psvf {
 
 namespace {
 
-/// Shape / capacity / finiteness screening shared by the per-tick calls.
-Status screen(int n, int capacity, const Eigen::Ref<const Eigen::VectorXd>& phi,
-              const Eigen::Ref<const Eigen::MatrixXd>& delta_star, Eigen::Index out_size) noexcept {
-  if (phi.size() != n || delta_star.rows() != n || out_size != n) return Status::kBadShape;
-  if (delta_star.cols() > capacity) return Status::kOverCapacity;
-  if (!phi.allFinite()) return Status::kNonFinite;
-  return Status::kOk;  // δ* is checked through its column lengths by the caller
-}
-
 /// The selection key of a column: (p/‖φ‖)²/s where p > 0 and s > rel2·s0, else −1 (for a packet
 /// of columns, and for one).
 template <typename Packet>
@@ -300,7 +291,7 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
                               Eigen::Ref<Eigen::VectorXd> phi_delta) noexcept {
   PSVF_NO_MALLOC_SCOPE();
   num_picked_ = 0;
-  const Status st = screen(n_, capacity_, phi, delta_star, phi_delta.size());
+  const Status st = detail::screen_projection(n_, capacity_, phi, delta_star, phi_delta.size());
   phi_delta.setZero();
   if (st != Status::kOk) return st;
   const int m = static_cast<int>(delta_star.cols());
@@ -316,12 +307,7 @@ Status GreedySelector::select(const Eigen::Ref<const Eigen::VectorXd>& phi,
                              : run_greedy<Eigen::Dynamic>(phi_data, delta_star.data(),
                                                           delta_star.outerStride(), m);
   if (run != Status::kOk) return run;
-  if (e == 0) {
-    phi_delta = phi - residual_;
-  } else {
-    residual_ = phi_scaled_ - residual_;
-    detail::scale_by_power_of_two(residual_, e, phi_delta);
-  }
+  detail::phi_delta_from_residual(phi, phi_scaled_, e, residual_, phi_delta);
   return run;
 }
 
