@@ -1,6 +1,6 @@
 #pragma once
 // The rotation logarithm of quaternions of any non-zero length, inline for the per-column loops
-// of the fixture generators and the goal posterior.
+// of the fixture generators and the goal posterior, and for rotation_log and rotation_angle.
 //
 // The angle 2·atan2(‖vec‖, |w|) and the axis vec/‖vec‖ do not depend on the length of the
 // quaternion, so neither the product of a target quaternion with the inverse palm orientation nor

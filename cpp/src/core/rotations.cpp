@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "rotation_log_impl.hpp"
+
 namespace psvf {
 
 Eigen::Vector3d rotation_log(const Eigen::Quaterniond& q_in) noexcept {
@@ -10,15 +12,7 @@ Eigen::Vector3d rotation_log(const Eigen::Quaterniond& q_in) noexcept {
   Eigen::Vector4d c = q_in.coeffs() / norm;  // x, y, z, w
   if (c[3] < 0.0) c = -c;                     // shortest rotation: angle in [0, π]
   const Eigen::Vector3d v = c.head<3>();
-  const double s = v.norm();
-  const double w = c[3];
-  double f;  // angle / s
-  if (s < 1e-8) {
-    f = 2.0 / w * (1.0 - s * s / (3.0 * w * w));
-  } else {
-    f = 2.0 * std::atan2(s, w) / s;
-  }
-  return f * v;
+  return detail::rotation_log_factor(v.norm(), c[3]) * v;
 }
 
 Eigen::Quaterniond rotation_exp(const Eigen::Vector3d& r) noexcept {
@@ -41,7 +35,7 @@ Eigen::Vector3d orientation_error(const Eigen::Quaterniond& q_target,
 
 double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) noexcept {
   const Eigen::Quaterniond d = a.normalized() * b.normalized().conjugate();
-  return 2.0 * std::atan2(d.vec().norm(), std::abs(d.w()));
+  return detail::quat_angle(d.vec().norm(), std::abs(d.w()));
 }
 
 Eigen::Quaterniond integrate_world(const Eigen::Quaterniond& q, const Eigen::Vector3d& omega,
